@@ -53,6 +53,10 @@ class BuildCTypes(build_ext):
         return super().get_ext_filename(fullname)
 
 
+#: Bit-identical results across builds: no fused multiply-add contraction, no fast-math.
+C_FLAGS = ["-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra"] if os.name != "nt" else []
+
+
 def ctypes_library(name: str, folder: str) -> list[Extension]:
     """The plain shared library ``name`` built from ``folder/src/*.c`` (none when there are no sources)."""
     sources = sorted(str(path.relative_to(ROOT)) for path in (ROOT / folder / "src").glob("*.c"))
@@ -63,10 +67,7 @@ def ctypes_library(name: str, folder: str) -> list[Extension]:
             name,
             sources=sources,
             include_dirs=[f"{folder}/src"],
-            # Bit-identical results across builds: no fused multiply-add contraction, no fast-math.
-            extra_compile_args=["-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra"]
-            if os.name != "nt"
-            else [],
+            extra_compile_args=C_FLAGS,
             libraries=["m"] if os.name != "nt" else [],
         )
     ]
@@ -78,6 +79,15 @@ setup(
     package_dir=package_dir,
     ext_modules=ctypes_library("formation_gym.firmware.fgfirmware", "firmware")
     + ctypes_library("formation_gym.envs.world.fgworld", "envs/world")
-    + ctypes_library("formation_gym.envs.energy.fgenergy", "envs/energy"),
+    + ctypes_library("formation_gym.envs.energy.fgenergy", "envs/energy")
+    + [
+        Extension(
+            "formation_gym.envs.world._bullet_loop",
+            sources=["envs/world/loop/fg_bullet_loop.c", "envs/world/src/fg_world.c"],
+            include_dirs=["envs/world/src"],
+            extra_compile_args=C_FLAGS,
+            libraries=["m"] if os.name != "nt" else [],
+        )
+    ],
     cmdclass={"build_ext": BuildCTypes},
 )

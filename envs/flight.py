@@ -9,6 +9,12 @@ is one tick loop in the code base. Per tick (dt = 4 ms by default):
    commands;
 3. the world advances one tick under those commands;
 4. the energy meter accounts the tick from the new rotor state.
+
+On pybullet without sensor noise, the whole loop runs in C: the world's tick loop
+calls the firmware's ``fg_step_rows`` before and the meter's ``fge_meter_tick``
+after every tick (:meth:`World.fly <formation_gym.envs.world.World.fly>`), so
+:meth:`FlightStack.run` crosses into Python once per call, not once per tick. The
+other configurations step the same C functions from Python, tick by tick.
 """
 
 from __future__ import annotations
@@ -18,11 +24,16 @@ from collections.abc import Iterable
 
 import numpy as np
 
+import ctypes
+
 from formation_gym.envs.energy import DEFAULT_ENERGY_MODEL, EnergyMeter, EnergyModelId, make_energy_model
+from formation_gym.envs.energy.kernel import function_address as energy_function
 from formation_gym.envs.sensors import NoisyEstimator, SensorSuite
 from formation_gym.envs.world import Backend, CollisionEvent, VehicleStates, WindSpec, World, WorldSpec, parse_effects
 from formation_gym.errors import ConfigError
+from formation_gym.envs.world.states import PACKED_WIDTH
 from formation_gym.firmware import FlightController, GainSet, Status
+from formation_gym.firmware.library import function_address as firmware_function
 from formation_gym.vehicles import VehicleParams, load_vehicle
 
 
@@ -76,6 +87,16 @@ class FlightStack:
         )
         self.states: VehicleStates = self.world.states
         self.collisions: tuple[CollisionEvent, ...] = ()
+        self.closed_loop_in_c = self.world.can_fly and self.estimator is None
+        """Whether :meth:`run` flies in the world's C tick loop (pybullet, no sensor noise)."""
+        if self.closed_loop_in_c:
+            batch = self.controller.kernel_batch
+            batch.row_stride = PACKED_WIDTH
+            meter = self.meter.kernel_meter
+            self.world.attach(
+                (firmware_function("fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
+                (energy_function("fge_meter_tick"), meter, ctypes.addressof(meter)),
+            )
 
     @property
     def num_vehicles(self) -> int:
@@ -101,6 +122,24 @@ class FlightStack:
 
     def tick(self) -> VehicleStates:
         """One controller period; collisions seen in it are in :attr:`collisions`."""
+        self.run(1)
+        return self.states
+
+    def run(self, ticks: int) -> tuple[CollisionEvent, ...]:
+        """``ticks`` controller periods under the current commands; returns every collision seen
+        (:attr:`collisions` holds the last tick's)."""
+        if self.closed_loop_in_c:
+            seen, flown = self.world.fly(ticks)
+            self.meter.count_ticks(flown)
+            self.states, self.collisions = self.world.states, self.world.collisions
+            return seen
+        every: list[CollisionEvent] = []
+        for _ in range(ticks):
+            self._python_tick()
+            every.extend(self.collisions)
+        return tuple(every)
+
+    def _python_tick(self) -> None:
         if self.estimator is None:
             self.controller.step_packed(self.states.packed)  # one copy: packed starts with fg_vehicle_state
         else:
@@ -108,15 +147,6 @@ class FlightStack:
         self.states = self.world.step(self.controller.rotor_speeds)
         self.meter.update_states(self.states)
         self.collisions = self.world.collisions
-        return self.states
-
-    def run(self, ticks: int) -> tuple[CollisionEvent, ...]:
-        """``ticks`` controller periods under the current commands; returns every collision seen."""
-        seen: list[CollisionEvent] = []
-        for _ in range(ticks):
-            self.tick()
-            seen.extend(self.collisions)
-        return tuple(seen)
 
     @property
     def status(self) -> np.ndarray:

@@ -137,6 +137,9 @@ class FlightController:
             ctypes.c_void_p(self.commands.ctypes.data),
             ctypes.c_void_p(self.outputs.ctypes.data),
         )
+        self.kernel_batch = abi.Batch(num_vehicles, *(pointer.value for pointer in self._pointers[1:]), 0)
+        """The instances as ``fg_step_rows`` sees them (``fg_batch``), for C code that steps the firmware
+        from the world's packed states; its ``row_stride`` is the caller's to set."""
         self._status = self.outputs["status"]
         self._rotor_speeds = self.outputs["rotor_speeds"]
         # fg_vehicle_state is 13 packed doubles: the C array seen as plain (N, 13) float64 rows, and one

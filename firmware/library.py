@@ -35,6 +35,7 @@ _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fg_reset": (ctypes.c_int32, [_P]),
     "fg_step": (ctypes.c_uint32, [_P, _P, _P, _P]),
     "fg_step_batch": (ctypes.c_uint32, [ctypes.c_int32, _P, _P, _P, _P]),
+    "fg_step_rows": (ctypes.c_uint32, [_P, _P]),
     "fg_get_state": (ctypes.c_int32, [_P, _P, ctypes.c_size_t]),
     "fg_set_state": (ctypes.c_int32, [_P, _P, ctypes.c_size_t]),
     "fg_upload_mission": (ctypes.c_int32, [_P, ctypes.POINTER(abi.Waypoint), ctypes.c_int32, ctypes.c_double]),
@@ -66,3 +67,9 @@ def open_library(path: Path) -> ctypes.CDLL:
 def load_library() -> ctypes.CDLL:
     """The checked library from :data:`LIBRARY_PATH`, loaded once per process."""
     return open_library(LIBRARY_PATH)
+
+
+def function_address(name: str) -> int:
+    """The address of the library function ``name``, for C code that calls it through a pointer
+    (the world's tick loop calls ``fg_step_rows``)."""
+    return ctypes.cast(getattr(load_library(), name), ctypes.c_void_p).value or 0

@@ -143,6 +143,11 @@ class BldcModel:
         """
         return self._rotors.evaluate(rotor_thrusts, rotor_speeds, airspeed_body).copy()
 
+    @property
+    def power_kernel(self) -> RotorPower:
+        """The model's constants as the energy kernel evaluates them."""
+        return self._rotors
+
     def describe(self) -> dict[str, Any]:
         """Id, version and parameters, for result files."""
         return describe_model(self)

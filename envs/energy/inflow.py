@@ -79,8 +79,8 @@ def inflow_power_ratio(x: np.ndarray, mu: np.ndarray | None) -> np.ndarray:
     clipped to lambda >= -x, so the iterates settle on the root, or on -x
     (Pi = 0) where there is none.
     """
-    # The formulas are in envs/energy/src/fg_energy.c (fge_inflow_start, fge_inflow_newton); the thresholds
-    # (mu > 1e-6 anywhere in the call for the iteration, lambda >= 1e-9) and kernel.GLAUERT_NEWTON_STEPS with it.
+    # The formulas are in envs/energy/src/fg_energy.c (fge_inflow_solve), with the thresholds (mu > 1e-6
+    # anywhere in the call for the iteration, lambda >= 1e-9) and the number of Newton steps (3).
     x = np.asarray(x, dtype=np.float64)
     count = x.size
     work = np.zeros((kernel.ROWS, count))
@@ -88,8 +88,7 @@ def inflow_power_ratio(x: np.ndarray, mu: np.ndarray | None) -> np.ndarray:
     if mu is not None:
         work[kernel.MU] = np.asarray(mu, dtype=np.float64).ravel()
     work_address = kernel.address(work)
-    edgewise = kernel.load_kernel().fge_inflow_start(count, int(mu is not None), work_address)
-    kernel.solve_inflow(work, work_address, count, edgewise)
+    kernel.load_kernel().fge_inflow_solve(count, int(mu is not None), work_address)
     ratio = np.empty(count)
     kernel.load_kernel().fge_inflow_ratio(count, work_address, kernel.address(ratio))
     return ratio.reshape(x.shape)

@@ -23,14 +23,10 @@ from formation_gym.native import library_path, load_declared
 LIBRARY_PATH = library_path(__file__, "fgenergy")
 
 #: Rows of the per-rotor work buffer (fg_energy.h).
-X, MU, LAMBDA, FLOOR, ARG, IDEAL, SHAFT, CURRENT, VOLTAGE, ROWS = range(10)
+X, MU, LAMBDA, FLOOR, ARG, IDEAL, PARASITE, SHAFT, CURRENT, VOLTAGE, ROWS = range(11)
 
 #: Power model ids of fge_power_params.model (fg_energy.h).
 MOMENTUM, BLDC = 0, 1
-
-#: Newton steps on Glauert's equation in log form; from the upper bound of the root, 3 steps
-#: reach 1e-6 of Pi for -3 <= x <= 4, 0 <= mu <= 5 (tests/envs/energy).
-GLAUERT_NEWTON_STEPS = 3
 
 
 class PowerParams(ctypes.Structure):
@@ -47,6 +43,7 @@ class PowerParams(ctypes.Structure):
         ("winding_resistance", ctypes.c_double),
         ("no_load_current", ctypes.c_double),
         ("avionics_power", ctypes.c_double),
+        ("parasite_per_rotor", ctypes.c_double),
     ]
 
 
@@ -65,6 +62,30 @@ class BatteryParams(ctypes.Structure):
     ]
 
 
+class Meter(ctypes.Structure):
+    """fge_meter (fg_energy.h): model and pack constants, the state arrays (owned by the
+    :class:`~formation_gym.envs.energy.meter.EnergyMeter`) and the packed-row columns it reads."""
+
+    _fields_ = [
+        ("power_params", ctypes.c_void_p),
+        ("battery_params", ctypes.c_void_p),
+        ("n", ctypes.c_int),
+        ("dt", ctypes.c_double),
+        ("thrust_column", ctypes.c_ssize_t),
+        ("speed_column", ctypes.c_ssize_t),
+        ("air_column", ctypes.c_ssize_t),
+        ("row_stride", ctypes.c_ssize_t),
+        ("work", ctypes.c_void_p),
+        ("new_power", ctypes.c_void_p),
+        ("power", ctypes.c_void_p),
+        ("energy_j", ctypes.c_void_p),
+        ("soc", ctypes.c_void_p),
+        ("voltage", ctypes.c_void_p),
+        ("current", ctypes.c_void_p),
+        ("depleted", ctypes.c_void_p),
+    ]
+
+
 _P = ctypes.c_void_p
 _I = ctypes.c_int
 _S = ctypes.c_ssize_t
@@ -74,12 +95,13 @@ _BATTERY = ctypes.POINTER(BatteryParams)
 _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fge_inflow_start": (_I, [_I, _I, _P]),
     "fge_inflow_newton": (None, [_I, _P]),
+    "fge_inflow_solve": (None, [_I, _I, _P]),
     "fge_inflow_ratio": (None, [_I, _P, _P]),
-    "fge_rotor_flow": (_I, [_POWER, _I, _P, _S, _P, _S, _P]),
-    "fge_electrical_power": (None, [_POWER, _I, _P, _S, _P, _P, _P]),
+    "fge_vehicle_power": (None, [_POWER, _I, _P, _S, _P, _S, _P, _S, _P, _P]),
     "fge_open_circuit_voltage": (None, [_BATTERY, _I, _P, _P]),
     "fge_battery_draw": (None, [_BATTERY, _I, _P, _D, _P, _P, _P, _P]),
     "fge_meter_account": (_I, [_BATTERY, _I, _P, _D, _P, _P, _P, _P, _P, _P]),
+    "fge_meter_tick": (_I, [ctypes.POINTER(Meter), _P]),
 }
 
 
@@ -111,13 +133,6 @@ def as_rows(array: np.ndarray) -> tuple[np.ndarray, int]:
     return array, row_stride // 8
 
 
-def solve_inflow(work: np.ndarray, work_address: ctypes.c_void_p, count: int, edgewise: int) -> None:
-    """Finish the inflow that ``fge_inflow_start`` began: the Newton steps when it asked for them.
-
-    ``work`` is the (ROWS, count) buffer at ``work_address``; LAMBDA then holds the root.
-    """
-    if edgewise:
-        kernel, arg = load_kernel(), work[ARG]
-        for _ in range(GLAUERT_NEWTON_STEPS):
-            np.log(arg, out=arg)  # NumPy's SIMD log, not libm's: they differ in the last bit
-            kernel.fge_inflow_newton(count, work_address)
+def function_address(name: str) -> int:
+    """The address of the kernel function ``name``, for C code that calls it through a pointer."""
+    return ctypes.cast(getattr(load_kernel(), name), ctypes.c_void_p).value or 0

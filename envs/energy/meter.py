@@ -14,6 +14,7 @@ vehicle whose battery is :attr:`EnergyMeter.depleted`.
 
 from __future__ import annotations
 
+import ctypes
 from typing import Any, Protocol
 
 import numpy as np
@@ -24,6 +25,7 @@ from formation_gym.vehicles.powertrain import BatteryParams
 from formation_gym.envs.energy import kernel
 from formation_gym.envs.energy.battery import SECONDS_PER_HOUR, Battery
 from formation_gym.envs.energy.models import EnergyModel
+from formation_gym.envs.world.states import PACKED_WIDTH, STATE_FIELDS
 
 
 class RotorStates(Protocol):
@@ -64,6 +66,16 @@ class EnergyMeter:
         # Data addresses for the kernel, made once: these arrays are never replaced.
         self._addresses = tuple(kernel.address(array) for array in (self._new_power, self._power, self._energy_j))
         self._kernel = kernel.load_kernel()
+        self._work = np.zeros((kernel.ROWS, 4 * self.num_vehicles))
+        battery_state = (self.battery.soc, self.battery.voltage, self.battery.current, self.battery.depleted)
+        self.kernel_meter = kernel.Meter(
+            ctypes.addressof(model.power_kernel.params), ctypes.addressof(self.battery.kernel_params),
+            self.num_vehicles, self.dt, STATE_FIELDS["rotor_thrusts"].start, STATE_FIELDS["rotor_speeds"].start,
+            STATE_FIELDS["airspeed_body"].start, PACKED_WIDTH,
+            *(array.ctypes.data for array in (self._work, self._new_power, self._power, self._energy_j, *battery_state)),
+        )
+        """The meter as the kernel sees it (``fge_meter``): the world's C tick loop accounts ticks through it."""
+        self._kernel_meter_ref = ctypes.byref(self.kernel_meter)
         self.ticks = 0
 
     def reset(self, soc: float = 1.0) -> None:
@@ -104,8 +116,20 @@ class EnergyMeter:
         self.ticks += 1
 
     def update_states(self, states: RotorStates) -> None:
-        """:meth:`update` from the world's ``VehicleStates`` (or anything with its rotor fields)."""
-        self.update(states.rotor_thrusts, states.rotor_speeds, states.airspeed_body)
+        """:meth:`update` from the world's ``VehicleStates`` (or anything with its rotor fields).
+
+        A ``VehicleStates`` is accounted in one kernel call on its packed rows."""
+        packed = getattr(states, "packed", None)
+        if packed is None or packed.shape != (self.num_vehicles, PACKED_WIDTH) or not packed.flags.c_contiguous:
+            self.update(states.rotor_thrusts, states.rotor_speeds, states.airspeed_body)
+            return
+        if self._kernel.fge_meter_tick(self._kernel_meter_ref, packed.ctypes.data) >= 0:
+            raise NonFiniteInputError("rotor state (thrusts, speeds, airspeed)", self._new_power.copy())
+        self.ticks += 1
+
+    def count_ticks(self, ticks: int) -> None:
+        """Record ``ticks`` ticks that C code accounted through :attr:`kernel_meter`."""
+        self.ticks += ticks
 
     @property
     def power_w(self) -> np.ndarray:

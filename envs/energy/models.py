@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -23,6 +23,9 @@ from formation_gym.errors import EnergyModelError
 from formation_gym.vehicles import VehicleParams
 
 from formation_gym.envs.energy.inflow import AeroParams
+
+if TYPE_CHECKING:
+    from formation_gym.envs.energy.rotor_power import RotorPower
 
 
 class EnergyModelId(enum.Enum):
@@ -59,6 +62,11 @@ class EnergyModel(Protocol):
 
     def describe(self) -> dict[str, Any]:
         """``{"id", "version", "params"}`` for result files (plain JSON types)."""
+        ...
+
+    @property
+    def power_kernel(self) -> RotorPower:
+        """The model's constants as the energy kernel (``fg_energy.c``) evaluates them."""
         ...
 
 

@@ -27,15 +27,16 @@ class RotorPower:
 
     Args:
         aero: Air density, disk area and the forward-flight options.
-        params: The model's constants; ``inv_two_rho_area`` and ``forward_flight`` are filled from ``aero``.
+        params: The model's constants; ``inv_two_rho_area``, ``forward_flight`` and ``parasite_per_rotor``
+            are filled from ``aero``.
     """
 
     def __init__(self, aero: AeroParams, params: kernel.PowerParams) -> None:
         params.inv_two_rho_area = 1.0 / (2.0 * aero.air_density * aero.disk_area)
         params.forward_flight = int(aero.forward_flight)
+        params.parasite_per_rotor = 0.125 * aero.air_density * aero.parasite_drag_area
         self.params = params
         self._params_ref = ctypes.byref(params)
-        self._parasite_per_rotor = 0.125 * aero.air_density * aero.parasite_drag_area
         self._kernel = kernel.load_kernel()
         self._num_vehicles = -1
 
@@ -61,17 +62,9 @@ class RotorPower:
         thrusts, thrust_stride = kernel.as_rows(rotor_thrusts)
         speeds, speed_stride = kernel.as_rows(rotor_speeds)
         air, air_stride = kernel.as_rows(airspeed_body)
-        edgewise = self._kernel.fge_rotor_flow(
-            self._params_ref, count, thrusts.ctypes.data, thrust_stride, air.ctypes.data, air_stride, self._work_address
-        )
-        kernel.solve_inflow(self.work, self._work_address, 4 * count, edgewise)
-        parasite = None
-        if self._parasite_per_rotor:  # |V|^3 in NumPy: its pow differs from libm's in the last bit
-            speed = np.linalg.norm(airspeed_body, axis=1)
-            parasite = np.ascontiguousarray(self._parasite_per_rotor * speed**3, dtype=np.float64)
-        self._kernel.fge_electrical_power(
-            self._params_ref, count, speeds.ctypes.data, speed_stride,
-            None if parasite is None else parasite.ctypes.data, self._work_address, self._power_address,
+        self._kernel.fge_vehicle_power(
+            self._params_ref, count, thrusts.ctypes.data, thrust_stride, speeds.ctypes.data, speed_stride,
+            air.ctypes.data, air_stride, self._work_address, self._power_address,
         )
         return self.power
 

@@ -1,11 +1,11 @@
 """Analytic backend: the thesis Newton-Euler equations (THESIS.md §3) integrated with RK4 in NumPy.
 
 State per vehicle: position p and velocity v (world ENU), attitude quaternion
-q ([x, y, z, w], body to world) and body rates w_b (FLU). With thrust T along
-body z, body torque tau and extra world force F_w held over a substep:
+q ([x, y, z, w], body to world) and body rates w_b (FLU). With the body force
+F_b (rotor thrust along body z plus drag) and body torque tau held over a substep:
 
     p' = v
-    v' = (R(q) T e_z + F_w) / m - g e_z
+    v' = R(q) F_b / m - g e_z
     q' = 1/2 q (x) [w_b, 0]
     w_b' = I^-1 (tau - w_b x I w_b)
 
@@ -54,13 +54,13 @@ class AnalyticBackend:
         self._state[:, 0:3] = positions
         self._state[:, 6:10] = quaternions
 
-    def _derivative(self, state: np.ndarray, thrust: np.ndarray, torque: np.ndarray, force: np.ndarray) -> np.ndarray:
+    def _derivative(self, state: np.ndarray, force: np.ndarray, torque: np.ndarray) -> np.ndarray:
         quaternion = state[:, 6:10]
         rates = state[:, 10:13]
         rotation = quaternion_to_matrix(quaternion)
         derivative = np.empty_like(state)
         derivative[:, 0:3] = state[:, 3:6]
-        derivative[:, 3:6] = (rotation[:, :, 2] * thrust[:, None] + force) / self.mass
+        derivative[:, 3:6] = rotate_to_world(rotation, force) / self.mass
         derivative[:, 5] -= GRAVITY
         rate_quaternion = np.concatenate([rates, np.zeros((rates.shape[0], 1))], axis=1)
         derivative[:, 6:10] = 0.5 * quaternion_multiply(quaternion, rate_quaternion)
@@ -68,13 +68,13 @@ class AnalyticBackend:
         derivative[:, 10:13] = (torque - np.cross(rates, momentum)) / self.inertia
         return derivative
 
-    def step(self, thrust: np.ndarray, torque: np.ndarray, world_force: np.ndarray | None) -> None:
-        force = np.zeros((thrust.shape[0], 3)) if world_force is None else world_force
+    def step(self, force: np.ndarray, torque: np.ndarray) -> None:
+        """Advance one substep holding the (N, 3) body force, N, and body torque, N*m (body FLU)."""
         state, dt = self._state, self.dt
-        k1 = self._derivative(state, thrust, torque, force)
-        k2 = self._derivative(state + 0.5 * dt * k1, thrust, torque, force)
-        k3 = self._derivative(state + 0.5 * dt * k2, thrust, torque, force)
-        k4 = self._derivative(state + dt * k3, thrust, torque, force)
+        k1 = self._derivative(state, force, torque)
+        k2 = self._derivative(state + 0.5 * dt * k1, force, torque)
+        k3 = self._derivative(state + 0.5 * dt * k2, force, torque)
+        k4 = self._derivative(state + dt * k3, force, torque)
         state += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         state[:, 6:10] /= np.linalg.norm(state[:, 6:10], axis=1, keepdims=True)
         if self.spec.ground:
@@ -88,6 +88,7 @@ class AnalyticBackend:
             state[below, 3:6] = np.where(state[below, 5:6] < 0.0, 0.0, state[below, 3:6])
 
     def read(self) -> np.ndarray:
+        """The state as (N, 22) rows (backend.py layout); the same array every call."""
         state, out = self._state, self._out
         rotation = quaternion_to_matrix(state[:, 6:10])
         out[:, POSITION] = state[:, 0:3]

@@ -7,7 +7,6 @@ from typing import Protocol
 
 import numpy as np
 
-from formation_gym.envs.world.states import CollisionKind
 
 
 class Backend(enum.Enum):
@@ -30,22 +29,12 @@ STATE_WIDTH = 22
 
 
 class RigidBodyBackend(Protocol):
-    """Moves N rigid bodies under body-frame thrust and torque plus world-frame forces."""
+    """What the world needs of every backend: placing the bodies and releasing them. Stepping is
+    backend-specific: the pybullet bodies are flown by the C tick loop, the analytic backend by
+    ``step``/``read``/``contacts`` (:class:`~formation_gym.envs.world.analytic_backend.AnalyticBackend`)."""
 
     def reset(self, positions: np.ndarray, quaternions: np.ndarray) -> None:
         """Place the bodies at (N, 3) positions with (N, 4) [x, y, z, w] attitudes, at rest."""
-
-    def step(self, thrust: np.ndarray, torque: np.ndarray, world_force: np.ndarray | None) -> None:
-        """Advance one substep holding (N,) body-z thrust (N), (N, 3) body torques (N*m) and
-        optional (N, 3) extra world-frame forces (N) at the centre of mass."""
-
-    def read(self) -> np.ndarray:
-        """The current state as an (N, :data:`STATE_WIDTH`) array laid out as the slices above.
-
-        The array belongs to the backend: the same array every call, overwritten by the next read."""
-
-    def contacts(self) -> list[tuple[int, CollisionKind, int]]:
-        """Contacts of the last substep: (vehicle, kind, other index; -1 for the ground)."""
 
     def close(self) -> None:
         """Release the backend's resources."""

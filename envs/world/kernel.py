@@ -1,9 +1,10 @@
-"""Loading ``libfgworld.so``, the world's per-tick arithmetic in C (``envs/world/src/fg_world.c``), with ctypes.
+"""Loading ``libfgworld.so``, the world's per-substep arithmetic in C (``envs/world/src/fg_world.c``), with ctypes.
 
 The library is compiled by ``pip install`` (setup.py) beside this module. It holds
-the only implementation of the motor lag, the rotor thrust and the packing of the
-vehicle states (body-frame rates and airspeed): on (N, 4) arrays with N <= 16,
-one C call costs less than the NumPy calls it replaces.
+the only implementation of the motor lag, the rotor thrust, the aerodynamic effects
+(ground effect, body and rotor drag, downwash, the Dryden wind filter) and the packing
+of the vehicle states (body-frame rates and airspeed). The same source is compiled into
+the pybullet tick loop (``_bullet_loop``); the analytic backend's substeps call it here.
 Each function's argument and result types are declared once, so calls cost no
 per-call type inference.
 """
@@ -30,11 +31,48 @@ class RotorParams(ctypes.Structure):
     ]
 
 
+class Model(ctypes.Structure):
+    """fgw_model: the rotors, the thrust-to-wrench matrix, the hub offsets and the effects' constants and switches."""
+
+    _fields_ = [
+        ("rotors", RotorParams),
+        ("thrust_to_wrench", ctypes.c_double * 16),
+        ("rotor_offsets", ctypes.c_double * 12),
+        ("rotor_radius", ctypes.c_double),
+        ("drag_area", ctypes.c_double * 3),
+        ("rotor_drag_coefficient", ctypes.c_double),
+        ("air_density", ctypes.c_double),
+        ("disk_area_total", ctypes.c_double),
+        ("ground_effect", ctypes.c_int),
+        ("body_drag", ctypes.c_int),
+        ("rotor_drag", ctypes.c_int),
+        ("downwash", ctypes.c_int),
+    ]
+
+
+class Wind(ctypes.Structure):
+    """fgw_wind: mean and sigma (m/s, world ENU) and per axis a discrete shaping filter of order 1 or 2."""
+
+    _fields_ = [
+        ("mean", ctypes.c_double * 3),
+        ("sigma", ctypes.c_double * 3),
+        ("order", ctypes.c_int * 3),
+        ("a", (ctypes.c_double * 4) * 3),
+        ("b", (ctypes.c_double * 2) * 3),
+        ("c", (ctypes.c_double * 2) * 3),
+    ]
+
+
 _P = ctypes.c_void_p
 _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fgw_thrusts": (None, [ctypes.POINTER(RotorParams), ctypes.c_int, _P, _P, _P]),
     "fgw_rotor_step": (ctypes.c_int, [ctypes.POINTER(RotorParams), ctypes.c_int, _P, ctypes.c_ssize_t, _P, _P, _P]),
     "fgw_pack_states": (None, [ctypes.c_int, _P, _P, _P, _P, _P]),
+    "fgw_ground_factor": (None, [ctypes.POINTER(Model), ctypes.c_int, _P, _P]),
+    "fgw_substep_forces": (ctypes.c_int, [ctypes.POINTER(Model), ctypes.c_int, _P, _P, ctypes.c_ssize_t, _P, _P, _P, _P, _P]),
+    "fgw_air_velocity": (None, [ctypes.POINTER(Model), ctypes.c_int, _P, _P, _P, _P]),
+    "fgw_wind_step": (None, [ctypes.POINTER(Wind), _P, _P, _P]),
+    "fgw_wind_output": (None, [ctypes.POINTER(Wind), _P, _P]),
 }
 
 

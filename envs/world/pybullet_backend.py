@@ -2,12 +2,13 @@
 
 Always DIRECT (headless) unless a GUI is asked for, never real-time: the
 world steps only when told to. Bodies are loaded once; a reset only moves
-them (no URDF reloads). Each substep costs, per quad, one state read
-(position/attitude and velocity) and two wrench calls: the rotor thrusts
-summed along body z at the centre of mass, plus the body torque
-sum_i (r_i x T_i e_z) + reaction torques. For a rigid body this is exactly
-the same motion as applying each rotor's thrust at its arm, at two pybullet
-calls instead of five.
+them (no URDF reloads). The substeps are flown by the C tick loop
+(:mod:`~formation_gym.envs.world.bullet_loop`), which costs, per quad and substep,
+one state read (position/attitude and velocity) and two wrench calls: the rotor
+thrusts summed along body z plus the drag, at the centre of mass, and the body
+torque sum_i (r_i x T_i e_z) + reaction torques. For a rigid body this is exactly
+the same motion as applying each rotor's thrust at its arm, at two pybullet calls
+instead of five.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 import pybullet
 
-from formation_gym.envs.world.backend import POSITION, STATE_WIDTH
 from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, SphereObstacle, WorldSpec
 from formation_gym.envs.world.states import CollisionKind
 from formation_gym.envs.world.urdf import vehicle_urdf_path
@@ -64,9 +64,10 @@ class PybulletBackend:
             pybullet.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid)
             self.bodies.append(body)
             self._kinds[body] = (CollisionKind.VEHICLE, index)
-        self._vehicle_of = {body: index for index, body in enumerate(self.bodies)}
-        self._state = np.zeros((num_vehicles, STATE_WIDTH))
-        self._flat_state = self._state.reshape(-1)
+
+    def body_kinds(self) -> dict[int, tuple[CollisionKind, int]]:
+        """What each pybullet body id is: the ground, obstacle ``index`` or vehicle ``index`` (-1 for the ground)."""
+        return dict(self._kinds)
 
     def _add_obstacle(self, obstacle: BoxObstacle | CylinderObstacle | SphereObstacle) -> int:
         cid = self.client
@@ -105,47 +106,6 @@ class PybulletBackend:
         for body, position, quaternion in zip(self.bodies, positions.tolist(), quaternions.tolist()):
             pybullet.resetBasePositionAndOrientation(body, position, quaternion, physicsClientId=cid)
             pybullet.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=cid)
-
-    def step(self, thrust: np.ndarray, torque: np.ndarray, world_force: np.ndarray | None) -> None:
-        cid = self.client
-        apply_force, apply_torque = pybullet.applyExternalForce, pybullet.applyExternalTorque
-        link_frame, world_frame = pybullet.LINK_FRAME, pybullet.WORLD_FRAME
-        origin = (0.0, 0.0, 0.0)
-        # Positional client ids: pybullet parses keywords noticeably slower on this hot path.
-        for body, force_z, body_torque in zip(self.bodies, thrust.tolist(), torque.tolist()):
-            apply_force(body, -1, (0.0, 0.0, force_z), origin, link_frame, cid)
-            apply_torque(body, -1, body_torque, link_frame, cid)
-        if world_force is not None:
-            for body, force, position in zip(self.bodies, world_force.tolist(), self._state[:, POSITION].tolist()):
-                apply_force(body, -1, force, position, world_frame, cid)
-        pybullet.stepSimulation(cid)
-
-    def read(self) -> np.ndarray:
-        cid = self.client
-        get_pose, get_velocity = pybullet.getBasePositionAndOrientation, pybullet.getBaseVelocity
-        get_matrix = pybullet.getMatrixFromQuaternion
-        # One flat list into a flat view of the state: numpy converts it faster than a list of rows.
-        values: list[float] = []
-        for body in self.bodies:
-            position, quaternion = get_pose(body, cid)
-            velocity, angular = get_velocity(body, cid)
-            values += position + velocity + quaternion + angular + get_matrix(quaternion)
-        self._flat_state[:] = values
-        return self._state
-
-    def contacts(self) -> list[tuple[int, CollisionKind, int]]:
-        points = pybullet.getContactPoints(physicsClientId=self.client)
-        if not points:
-            return []
-        seen: set[tuple[int, CollisionKind, int]] = set()
-        for point in points:
-            body_a, body_b = point[1], point[2]
-            for mine, other in ((body_a, body_b), (body_b, body_a)):
-                vehicle = self._vehicle_of.get(mine)
-                if vehicle is not None and other in self._kinds:
-                    kind, index = self._kinds[other]
-                    seen.add((vehicle, kind, index))
-        return sorted(seen, key=lambda item: (item[0], item[1].value, item[2]))
 
     def close(self) -> None:
         if self.client >= 0 and pybullet.isConnected(self.client):

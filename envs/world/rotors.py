@@ -45,16 +45,13 @@ class MotorBank:
         self._kernel = load_kernel()
         self._params = ctypes.pointer(RotorParams(self.lag_gain, self.max_speed, self.thrust_coefficient))
         self._speeds_p, self._thrust_p = address(self.speeds), address(self.thrust)
-        self._commands: np.ndarray | None = None
-        self._commands_p = ctypes.c_void_p()
-        self._commands_stride = 0
 
     def reset(self, speeds: np.ndarray | float = 0.0) -> None:
         """Set the rotor speeds, rad/s (0 = stopped; e.g. the hover speed for a start in the air)."""
         self.speeds[:] = speeds
 
     def check(self, commands: np.ndarray) -> np.ndarray:
-        """``commands`` as a float64 (N, 4) array with rows of adjacent doubles (once per world step).
+        """``commands`` as a C-contiguous float64 (N, 4) array (once per world step).
 
         Raises:
             ConfigError: If the shape is not (N, 4).
@@ -63,38 +60,25 @@ class MotorBank:
             commands = np.asarray(commands, dtype=float)
         if commands.shape != self.speeds.shape:
             raise ConfigError("rotor_speed_commands", commands.shape, f"must have shape {self.speeds.shape}")
-        if commands.strides[1] != 8 or commands.strides[0] % 8:
+        if not commands.flags.c_contiguous:
             commands = np.ascontiguousarray(commands)
         return commands
-
-    def advance(self, commands: np.ndarray, factor: np.ndarray | None = None) -> np.ndarray:
-        """One step toward :meth:`check`-ed ``commands``; updates :attr:`thrust` (times the (N, 4)
-        ``factor`` when given); returns the speeds (N, 4).
-
-        Raises:
-            NonFiniteInputError: If any command is NaN or inf (nothing is changed).
-        """
-        if commands is not self._commands:
-            # The flight controller hands over the same view every tick: its pointer is made once.
-            self._commands, self._commands_p = commands, address(commands)
-            self._commands_stride = commands.strides[0] // 8
-        factor = None if factor is None else np.ascontiguousarray(factor, dtype=float)  # kept alive for the call
-        bad = self._kernel.fgw_rotor_step(
-            self._params, self.num_vehicles, self._commands_p, self._commands_stride,
-            None if factor is None else address(factor), self._speeds_p, self._thrust_p,
-        )
-        if bad >= 0:
-            raise NonFiniteInputError("rotor_speed_commands", commands)
-        return self.speeds
 
     def step(self, commands: np.ndarray) -> np.ndarray:
         """Advance the motors one step toward ``commands`` (N, 4) rad/s; returns the new speeds (N, 4).
 
         Raises:
-            NonFiniteInputError: If any command is NaN or inf.
+            NonFiniteInputError: If any command is NaN or inf (nothing is changed).
             ConfigError: If the shape is not (N, 4).
         """
-        return self.advance(self.check(commands))
+        commands = self.check(commands)
+        bad = self._kernel.fgw_rotor_step(
+            self._params, self.num_vehicles, address(commands), commands.strides[0] // 8, None, self._speeds_p,
+            self._thrust_p,
+        )
+        if bad >= 0:
+            raise NonFiniteInputError("rotor_speed_commands", commands)
+        return self.speeds
 
     def update_thrust(self, factor: np.ndarray | None = None) -> None:
         """:attr:`thrust` from the current speeds (times ``factor`` (N, 4) when given)."""

@@ -7,7 +7,8 @@ zero-order hold at the world step. The noise gain is set from the filter's
 stationary covariance (a discrete Lyapunov solve) so that each component's
 standard deviation is exactly the spec's sigma. V is the speed at which frozen
 turbulence is carried past the vehicle: the mean wind speed, at least
-:data:`MIN_CONVECTION_SPEED`.
+:data:`MIN_CONVECTION_SPEED`. The filters are designed here (SciPy) and stepped by
+the world kernel (``fgw_wind_step``), the same code the pybullet tick loop runs.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import dataclasses
 import numpy as np
 from scipy import linalg, signal
 
+from formation_gym.envs.world.kernel import Wind, address, load_kernel
 from formation_gym.envs.world.spec import WindSpec
 
 #: Floor on the convection speed V of the frozen turbulence, m/s.
@@ -63,9 +65,21 @@ class WindField:
                 self._filters.append(_shaping_filter([1.0], [tau, 1.0], dt))
             else:
                 self._filters.append(_shaping_filter([np.sqrt(3.0) * tau, 1.0], [tau * tau, 2.0 * tau, 1.0], dt))
-        self._states = [np.zeros(f.a.shape[0]) for f in self._filters]
-        self._rng = np.random.default_rng(0)
+        self.kernel_wind = Wind(tuple(self.mean), tuple(self.sigma), tuple(f.a.shape[0] for f in self._filters))
+        """The filters as the kernel steps them (``fgw_wind``)."""
+        for axis, shaping in enumerate(self._filters):
+            order = shaping.a.shape[0]
+            for index, value in enumerate(shaping.a.ravel()):
+                self.kernel_wind.a[axis][index] = value
+            for index in range(order):
+                self.kernel_wind.b[axis][index] = shaping.b[index, 0]
+                self.kernel_wind.c[axis][index] = shaping.c[0, index]
+        self.state = np.zeros((3, 2))
+        """Filter states, one row per axis (the second entry unused by a first-order filter)."""
         self.velocity = self.mean.copy()
+        self._rng = np.random.default_rng(0)
+        self._kernel = load_kernel()
+        self._pointers = (address(self.state), address(self.velocity))
 
     @property
     def turbulent(self) -> bool:
@@ -74,21 +88,22 @@ class WindField:
     def reset(self, rng: np.random.Generator) -> np.ndarray:
         """Start a new episode drawing from ``rng``; the filters start in their stationary distribution."""
         self._rng = rng
+        self.state.fill(0.0)
         if self.turbulent:
-            for index, shaping in enumerate(self._filters):
-                self._states[index] = shaping.stationary_cholesky @ rng.standard_normal(shaping.a.shape[0])
-        self.velocity = self._output()
+            for axis, shaping in enumerate(self._filters):
+                order = shaping.a.shape[0]
+                self.state[axis, :order] = shaping.stationary_cholesky @ rng.standard_normal(order)
+        self._kernel.fgw_wind_output(self.kernel_wind, *self._pointers)
         return self.velocity
+
+    def noise(self, steps: int) -> np.ndarray | None:
+        """The unit normals of the next ``steps`` steps, (steps, 3), drawn from the episode's generator in
+        step order (``None`` without turbulence: the wind is then its constant mean)."""
+        return self._rng.standard_normal((steps, 3)) if self.turbulent else None
 
     def step(self) -> np.ndarray:
         """Advance one step; returns the wind velocity (3,) m/s."""
-        if self.turbulent:
-            noise = self._rng.standard_normal(3)
-            for index, shaping in enumerate(self._filters):
-                self._states[index] = shaping.a @ self._states[index] + shaping.b[:, 0] * noise[index]
-            self.velocity = self._output()
+        noise = self.noise(1)
+        if noise is not None:
+            self._kernel.fgw_wind_step(self.kernel_wind, self._pointers[0], address(noise), self._pointers[1])
         return self.velocity
-
-    def _output(self) -> np.ndarray:
-        gusts = np.array([float(shaping.c[0] @ state) for shaping, state in zip(self._filters, self._states)])
-        return self.mean + self.sigma * gusts

@@ -5,29 +5,46 @@ made of ``substeps`` equal backend steps. Each substep: the motors move
 toward their commands (first-order lag), rotor thrusts are scaled by ground
 effect, summed into a body wrench through the vehicle's thrust-to-wrench
 matrix, the drag forces on the airspeed (wind and downwash included) are
-added, and the backend integrates. Collisions seen in any substep are
-reported, with the minimum pairwise separation of the vehicle centres.
+added, and the backend integrates. The arithmetic is the world kernel's
+(``src/fg_world.c``); on pybullet the whole tick runs in the C tick loop
+(:mod:`~formation_gym.envs.world.bullet_loop`), which can also close the loop
+through a controller and an observer (:meth:`World.fly`). Collisions seen in
+any substep are reported, with the minimum pairwise separation of the vehicle
+centres.
+
+Effect models (constants in ``src/fg_world.c``):
+
+* ground effect: T_IGE / T_OGE = 1 / (1 - (R / (4 z))^2) per rotor hub at height z
+  (Cheeseman & Bennett 1955), capped at z = R/2 (4/3);
+* body drag: -0.5 rho (C_d A)_k |v_k| v_k per body axis on the airspeed;
+* rotor drag (blade flapping): -k_d (sum_i w_i) v_xy in the rotor plane;
+* downwash: each wake is a turbulent round jet below its source, of speed
+  w_0 = 2 sqrt(T / (2 rho A)), contracted radius R_0 = sqrt(A / pi) / sqrt(2),
+  widening as R_0 + 0.1 dz, centreline speed w_0 R_0 / R(dz), Gaussian radial profile;
+  it adds to the wind at the vehicles below (source tilt ignored);
+* wind: a constant mean plus Dryden turbulence (:mod:`~formation_gym.envs.world.wind`).
 """
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import math
 from itertools import combinations
 
 import numpy as np
 
-from formation_gym.envs.world import aero
 from formation_gym.envs.world.analytic_backend import AnalyticBackend
-from formation_gym.envs.world.backend import POSITION, ROTATION, VELOCITY, Backend, RigidBodyBackend
+from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, VELOCITY, Backend
+from formation_gym.envs.world.bullet_loop import BulletLoop, Contact, LoopResult, contacts as loop_contacts
+from formation_gym.envs.world.kernel import Model, RotorParams, address, load_kernel
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
-from formation_gym.envs.world.rotation import rotate_to_world, yaw_to_quaternion
+from formation_gym.envs.world.rotation import yaw_to_quaternion
 from formation_gym.envs.world.rotors import MotorBank
 from formation_gym.envs.world.spec import AeroEffect, WorldSpec
-from formation_gym.envs.world.kernel import address, load_kernel
-from formation_gym.envs.world.states import PACKED_WIDTH, STATE_FIELDS, CollisionEvent, CollisionKind, VehicleStates
+from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, VehicleStates
 from formation_gym.envs.world.wind import WindField
-from formation_gym.errors import ConfigError
+from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.vehicles import VehicleParams, load_vehicle
 
 #: Controller period of the thesis autopilot, s (250 Hz).
@@ -91,18 +108,15 @@ class World:
         self.motors = MotorBank(self.vehicle, num_vehicles, substep_dt)
         self.wind = WindField(self.spec.wind, substep_dt)
         effects = self.spec.effects
-        self._ground_effect = AeroEffect.GROUND_EFFECT in effects and self.spec.ground
-        self._body_drag = AeroEffect.BODY_DRAG in effects
-        self._rotor_drag = AeroEffect.ROTOR_DRAG in effects
-        self._downwash = AeroEffect.DOWNWASH in effects and num_vehicles > 1
         self._wind_on = AeroEffect.WIND in effects
-        self._moving_air = self._wind_on or self._downwash
+        self._turbulent = self._wind_on and self.wind.turbulent
+        self.model = self._kernel_model(effects)
+        """The airframe and switched-on effects as the world kernel sees them (``fgw_model``)."""
+        self._moving_air = self._wind_on or bool(self.model.downwash)
         # Effects that read the state inside the tick need it after every substep.
-        self._state_every_substep = self._moving_air or self._ground_effect or self._body_drag or self._rotor_drag
-        self._wrench_matrix_t = np.ascontiguousarray(self.vehicle.thrust_to_wrench.T)
-        self._speed_to_wrench_t = self.vehicle.airframe.thrust_coefficient * self._wrench_matrix_t
-        self._rotor_offsets_t = np.ascontiguousarray(self.vehicle.rotor_positions.T)
-        self._drag_area = np.asarray(self.vehicle.airframe.body_drag_area)
+        self._state_every_substep = self._moving_air or any(
+            (self.model.ground_effect, self.model.body_drag, self.model.rotor_drag)
+        )
         self._pairs = np.array(list(combinations(range(num_vehicles), 2)), dtype=int).reshape(-1, 2)
         # Incidence matrix of the pairs: (P, N) @ positions (N, 3) gives every p_i - p_j exactly (entries +-1, 0).
         self._pair_difference = np.zeros((len(self._pairs), num_vehicles))
@@ -111,21 +125,51 @@ class World:
         self._rng = np.random.default_rng()
         self.time = 0.0
         self.collisions: tuple[CollisionEvent, ...] = ()
-        # Buffers reused every tick: on (N, k) arrays numpy's cost is per call, not per element.
-        self._speed_squared = np.zeros((num_vehicles, 4))
-        self._wrench = np.zeros((num_vehicles, 4))
-        self._wrench_thrust, self._wrench_torque = self._wrench[:, 0], self._wrench[:, 1:4]
-        # The thrusts the downwash sees: the last substep's with ground effect, else the last step's.
-        self._thrusts = self.motors.thrust if self._ground_effect else self.motors.thrust.copy()
-        # The state rows the kernel packs at every read; a step publishes a copy.
-        self._kernel = load_kernel()
+        # Buffers the kernel writes every substep (their addresses are fixed for the world's life).
+        self._raw = self.backend.read() if isinstance(self.backend, AnalyticBackend) else np.zeros((num_vehicles, STATE_WIDTH))
+        self._rotation = self._raw[:, ROTATION].reshape(-1, 3, 3)
+        self._air = np.zeros((num_vehicles, 3))
         self._packed = np.zeros((num_vehicles, PACKED_WIDTH))
-        self._airspeed_body = self._packed[:, STATE_FIELDS["airspeed_body"]]
-        self._kernel_pointers = tuple(address(a) for a in (self.motors.speeds, self.motors.thrust, self._packed))
-        self._air: np.ndarray | None = None
-        self._raw: np.ndarray | None = None
+        self._force, self._torque = np.zeros((num_vehicles, 3)), np.zeros((num_vehicles, 3))
+        self._speed_before = np.zeros(num_vehicles)
+        self._kernel = load_kernel()
+        self._model_ref = ctypes.byref(self.model)
+        self._pointers = {
+            name: address(array)
+            for name, array in (("raw", self._raw), ("speeds", self.motors.speeds), ("thrust", self.motors.thrust),
+                                ("air", self._air), ("packed", self._packed), ("force", self._force),
+                                ("torque", self._torque), ("wind", self.wind.velocity))
+        }
+        self._loop: BulletLoop | None = None
+        if isinstance(self.backend, PybulletBackend):
+            buffers = (self._raw, self.motors.speeds, self.motors.thrust, self._air, self._packed, self._force,
+                       self._torque, self._speed_before)
+            wind = None
+            if self._wind_on:
+                wind = (ctypes.addressof(self.wind.kernel_wind) if self._turbulent else None, self.wind.state, self.wind.velocity)
+            self._loop = BulletLoop(
+                self.backend, ctypes.addressof(self.model), substeps, buffers, moving_air=self._moving_air,
+                state_every_substep=self._state_every_substep, wind=wind,
+            )
         self._read_state()
         self._publish()
+
+    def _kernel_model(self, effects: frozenset[AeroEffect]) -> Model:
+        frame = self.vehicle.airframe
+        model = Model()
+        model.rotors = RotorParams(self.motors.lag_gain, self.motors.max_speed, self.motors.thrust_coefficient)
+        model.thrust_to_wrench[:] = np.asarray(self.vehicle.thrust_to_wrench, dtype=float).ravel().tolist()
+        model.rotor_offsets[:] = np.asarray(self.vehicle.rotor_positions, dtype=float).ravel().tolist()
+        model.rotor_radius = frame.rotor_radius
+        model.drag_area[:] = [float(value) for value in frame.body_drag_area]
+        model.rotor_drag_coefficient = frame.rotor_drag_coefficient
+        model.air_density = self.spec.air_density
+        model.disk_area_total = 4.0 * self.vehicle.rotor_disk_area
+        model.ground_effect = int(AeroEffect.GROUND_EFFECT in effects and self.spec.ground)
+        model.body_drag = int(AeroEffect.BODY_DRAG in effects)
+        model.rotor_drag = int(AeroEffect.ROTOR_DRAG in effects)
+        model.downwash = int(AeroEffect.DOWNWASH in effects and self.num_vehicles > 1)
+        return model
 
     # ------------------------------------------------------------------ episode control
     def reset(
@@ -172,10 +216,13 @@ class World:
         self.time = 0.0
         self.collisions = ()
         self._read_state()
-        self.motors.update_thrust(self._ground_factor())
-        if not self._ground_effect:
-            self._thrusts[:] = self.motors.thrust
-        self._pack_rows()
+        if self.model.ground_effect:
+            factor = np.empty((count, 4))
+            self._kernel.fgw_ground_factor(self._model_ref, count, self._pointers["raw"], address(factor))
+            self.motors.update_thrust(factor)
+        else:
+            self.motors.update_thrust()
+        self._refresh_air_and_rows()
         self._publish()
         return self._states
 
@@ -187,41 +234,109 @@ class World:
             ConfigError: If the commands' shape is not (N, 4).
         """
         commands = self.motors.check(rotor_speed_commands)
-        events: set[tuple[int, CollisionKind, int]] = set()
-        impact_speed: np.ndarray | None = None
-        for substep in range(self.substeps):
-            # The velocity read last, before this substep moves the bodies (no copy: states are never written).
-            speed_before = self._states.velocity if substep == 0 else self._raw[:, VELOCITY].copy()
-            speeds = self.motors.advance(commands, self._ground_factor())
-            if self._wind_on:
-                self.wind.step()
-            if self._ground_effect:
-                np.matmul(self.motors.thrust, self._wrench_matrix_t, out=self._wrench)
-            else:
-                np.multiply(speeds, speeds, out=self._speed_squared)
-                np.matmul(self._speed_squared, self._speed_to_wrench_t, out=self._wrench)
-            self.backend.step(self._wrench_thrust, self._wrench_torque, self._drag_force())
-            if self._state_every_substep or substep == self.substeps - 1:
-                self._read_state()
-            contacts = self.backend.contacts()
-            if contacts:
-                events.update(contacts)
-                speed = np.linalg.norm(speed_before, axis=1)
-                impact_speed = speed if impact_speed is None else np.maximum(impact_speed, speed)
-        if not self._ground_effect:
-            self._thrusts[:] = self.motors.thrust
+        if self._loop is not None:
+            result = self._checked(self._loop.run(1, commands, self._noise(1) if self._turbulent else None), commands)
+            contacts = loop_contacts(result) if result.events else ()
+        else:
+            contacts = self._python_substeps(commands)
         self.time += self.dt
-        self.collisions = self._collision_events(events, impact_speed) if impact_speed is not None else ()
+        self.collisions = tuple(event for _, event in self._collision_events(contacts)) if contacts else ()
         self._publish()
         return self._states
 
+    @property
+    def can_fly(self) -> bool:
+        """Whether :meth:`fly` is available (the pybullet backend's C tick loop)."""
+        return self._loop is not None
+
+    def attach(self, controller: tuple[int, object, int, np.ndarray] | None, observer: tuple[int, object, int] | None) -> None:
+        """Hooks for :meth:`fly`: ``controller = (function, context, context address, commands)`` steps before
+        each tick on the packed states and writes the (N, 4) rotor speed ``commands`` the tick flies;
+        ``observer = (function, context, context address)`` runs after each tick on the packed states
+        (C functions, see :mod:`~formation_gym.envs.world.bullet_loop`).
+
+        Raises:
+            ConfigError: On the analytic backend (no C tick loop).
+        """
+        if self._loop is None:
+            raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
+        if controller is not None:
+            self._loop.set_controller(*controller)
+        if observer is not None:
+            self._loop.set_observer(*observer)
+
+    def fly(self, ticks: int) -> tuple[tuple[CollisionEvent, ...], int]:
+        """Fly ``ticks`` ticks under the attached controller (and observer) in one C call.
+
+        Returns:
+            Every collision event seen, tick by tick, and the number of ticks flown (all of them unless the
+            observer reported a non-finite input, which raises). :attr:`collisions` holds the last tick's.
+
+        Raises:
+            NonFiniteInputError: The observer's input was not finite.
+        """
+        if self._loop is None:
+            raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
+        result = self._checked(self._loop.run(ticks, None, self._noise(ticks)), None)
+        self.time += result.ticks * self.dt
+        seen = self._collision_events(loop_contacts(result)) if result.events else []
+        self.collisions = tuple(event for tick, event in seen if tick == result.ticks - 1)
+        self._publish()
+        return tuple(event for _, event in seen), result.ticks
+
+    def _checked(self, result: LoopResult, commands: np.ndarray | None) -> LoopResult:
+        if result.bad_command >= 0:
+            raise NonFiniteInputError("rotor_speed_commands", commands if commands is not None else result.bad_command)
+        if result.bad_observer >= 0:
+            self._publish()
+            raise NonFiniteInputError("rotor state (thrusts, speeds, airspeed) of vehicle", result.bad_observer)
+        return result
+
+    def _noise(self, ticks: int) -> np.ndarray | None:
+        """The wind filter's unit normals for ``ticks`` ticks (None without turbulence)."""
+        return self.wind.noise(ticks * self.substeps) if self._turbulent else None
+
+    def _python_substeps(self, commands: np.ndarray) -> list[Contact]:
+        """One tick on the analytic backend: the kernel's substep arithmetic around the NumPy integrator."""
+        pointers, kernel, count = self._pointers, self._kernel, self.num_vehicles
+        commands_p, stride = address(commands), commands.strides[0] // 8
+        air_p = pointers["air"] if self._moving_air else None
+        contacts: list[Contact] = []
+        for substep in range(self.substeps):
+            speed_before = np.linalg.norm(self._raw[:, VELOCITY], axis=1)
+            bad = kernel.fgw_substep_forces(
+                self._model_ref, count, pointers["raw"], commands_p, stride, air_p, pointers["speeds"],
+                pointers["thrust"], pointers["force"], pointers["torque"],
+            )
+            if bad >= 0:
+                raise NonFiniteInputError("rotor_speed_commands", commands)
+            if self._turbulent:
+                self.wind.step()
+            self.backend.step(self._force, self._torque)
+            if self._state_every_substep or substep == self.substeps - 1:
+                self.backend.read()
+            if self._moving_air:
+                kernel.fgw_air_velocity(self._model_ref, count, pointers["raw"], pointers["thrust"], pointers["wind"] if self._wind_on else None, air_p)
+            contacts += [
+                Contact(0, vehicle, kind, other, float(speed_before[vehicle])) for vehicle, kind, other in self.backend.contacts()
+            ]
+        self._pack_rows()
+        return contacts
+
     @staticmethod
-    def _collision_events(
-        events: set[tuple[int, CollisionKind, int]], impact_speed: np.ndarray
-    ) -> tuple[CollisionEvent, ...]:
-        """Events in a stable order, each with its vehicle's speed just before the contact."""
-        ordered = sorted(events, key=lambda item: (item[0], item[1].value, item[2]))
-        return tuple(CollisionEvent(vehicle, kind, other, float(impact_speed[vehicle])) for vehicle, kind, other in ordered)
+    def _collision_events(contacts: tuple[Contact, ...] | list[Contact]) -> list[tuple[int, CollisionEvent]]:
+        """One (tick, event) per (tick, vehicle, kind, other) in a stable order, with the highest speed before a
+        substep in which it was seen."""
+        fastest: dict[tuple[int, int, str, int], float] = {}
+        kinds = {}
+        for contact in contacts:
+            key = (contact.tick, contact.vehicle, contact.kind.value, contact.other_index)
+            fastest[key] = max(fastest.get(key, 0.0), contact.speed_before)
+            kinds[contact.kind.value] = contact.kind
+        return [
+            (tick, CollisionEvent(vehicle, kinds[kind], other, fastest[(tick, vehicle, kind, other)]))
+            for tick, vehicle, kind, other in sorted(fastest)
+        ]
 
     def close(self) -> None:
         """Disconnect the backend. The world cannot be used afterwards."""
@@ -252,61 +367,34 @@ class World:
         """Body-to-world rotation matrices of the current state, (N, 3, 3)."""
         return self._rotation.copy()
 
-    def _bind(self, raw: np.ndarray) -> None:
-        """Views into the backend's state array (the same array on every read), made once."""
-        self._raw = raw
-        self._raw_p = address(raw)
-        self._rotation = raw[:, ROTATION].reshape(-1, 3, 3)
-
     def _read_state(self) -> None:
-        raw = self.backend.read()
-        if raw is not self._raw:
-            self._bind(raw)
-        self._min_separation = float("inf") if self.num_vehicles == 1 else None
-        self._air = self._air_velocity() if self._moving_air else None
+        """The bodies' state into the raw rows (and the packed rows)."""
+        if self._loop is not None:
+            self._loop.read()
+        else:
+            self.backend.read()
+        self._refresh_air_and_rows()
+
+    def _refresh_air_and_rows(self) -> None:
+        if self._moving_air:
+            self._kernel.fgw_air_velocity(
+                self._model_ref, self.num_vehicles, self._pointers["raw"], self._pointers["thrust"],
+                self._pointers["wind"] if self._wind_on else None, self._pointers["air"],
+            )
         self._pack_rows()
 
     def _pack_rows(self) -> None:
         """The state rows (body-frame rates and airspeed, rotor speeds and thrusts) from the last read."""
-        speeds_p, thrust_p, packed_p = self._kernel_pointers
-        air_p = None if self._air is None else address(self._air)
-        self._kernel.fgw_pack_states(self.num_vehicles, self._raw_p, speeds_p, thrust_p, air_p, packed_p)
+        pointers = self._pointers
+        self._kernel.fgw_pack_states(
+            self.num_vehicles, pointers["raw"], pointers["speeds"], pointers["thrust"],
+            pointers["air"] if self._moving_air else None, pointers["packed"],
+        )
 
     def _publish(self) -> None:
         """The current state as a fresh :class:`VehicleStates`."""
+        self._min_separation = float("inf") if self.num_vehicles == 1 else None
         self._states = VehicleStates(self.time, self._packed.copy())
-
-    def _air_velocity(self) -> np.ndarray:
-        """Local air velocity at each vehicle (wind + downwash of the others), (N, 3) world ENU m/s."""
-        air = np.zeros((self.num_vehicles, 3))
-        if self._wind_on:
-            air += self.wind.velocity
-        if self._downwash:
-            air += aero.downwash_velocity(
-                self._raw[:, POSITION], self._thrusts.sum(axis=1), 4.0 * self.vehicle.rotor_disk_area,
-                self.spec.air_density,
-            )
-        return air
-
-    def _ground_factor(self) -> np.ndarray | None:
-        """(N, 4) ground-effect thrust factors at the last state read, or ``None`` when the effect is off."""
-        if not self._ground_effect:
-            return None
-        # Height of each rotor hub: z + (R r_i)_z, with r_i the hub position in body FLU.
-        heights = self._raw[:, 2:3] + self._rotation[:, 2, :] @ self._rotor_offsets_t
-        return aero.ground_effect_factor(heights, self.vehicle.airframe.rotor_radius)
-
-    def _drag_force(self) -> np.ndarray | None:
-        if not (self._body_drag or self._rotor_drag):
-            return None
-        force_body = np.zeros((self.num_vehicles, 3))
-        if self._body_drag:
-            force_body += aero.body_drag(self._airspeed_body, self._drag_area, self.spec.air_density)
-        if self._rotor_drag:
-            force_body += aero.rotor_drag(
-                self._airspeed_body, self.motors.speeds, self.vehicle.airframe.rotor_drag_coefficient
-            )
-        return rotate_to_world(self._rotation, force_body)
 
 
 def describe(world: World) -> dict[str, object]:

@@ -242,6 +242,19 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
     return output->status;
 }
 
+uint32_t fg_step_rows(void *batch, const double *rows)
+{
+    fg_batch *b = (fg_batch *)batch;
+    int32_t i;
+    if (b == NULL || rows == NULL || b->vehicles == NULL) {
+        return FG_STATUS_NOT_INITIALISED;
+    }
+    for (i = 0; i < b->n; ++i) {
+        memcpy(&b->vehicles[i], rows + i * b->row_stride, sizeof(fg_vehicle_state));
+    }
+    return fg_step_batch(b->n, b->instances, b->vehicles, b->commands, b->outputs);
+}
+
 uint32_t fg_step_batch(int32_t n, fg_instance *instances, const fg_vehicle_state *vehicles,
                        const fg_command *commands, fg_output *outputs)
 {

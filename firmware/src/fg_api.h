@@ -48,6 +48,21 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
 uint32_t fg_step_batch(int32_t n, fg_instance *instances, const fg_vehicle_state *vehicles,
                        const fg_command *commands, fg_output *outputs);
 
+/* n instances with their vehicle-state, command and output arrays, for fg_step_rows. */
+typedef struct {
+    int32_t n;
+    fg_instance *instances;
+    fg_vehicle_state *vehicles;
+    const fg_command *commands;
+    fg_output *outputs;
+    ptrdiff_t row_stride; /* doubles between two vehicles' state rows */
+} fg_batch;
+
+/* fg_step_batch from state rows whose first 13 doubles are an fg_vehicle_state (position, velocity,
+ * quaternion, body rates; the world's packed states are laid out so), copied into batch->vehicles.
+ * `batch` is an fg_batch (void * so that the world's C tick loop can hold it as an opaque controller). */
+uint32_t fg_step_rows(void *batch, const double *rows);
+
 /* Save/restore the whole mutable state (fg_state_size() bytes, a memcpy). */
 int32_t fg_get_state(const fg_instance *instance, void *blob, size_t size);
 int32_t fg_set_state(fg_instance *instance, const void *blob, size_t size);

@@ -6,6 +6,7 @@
 #define LAMBDA_FLOOR 1e-9       /* inflow.py */
 #define MIN_INDUCED_VELOCITY 1e-9
 #define STOPPED_ROTOR_SPEED 1e-6 /* bldc.py */
+#define GLAUERT_NEWTON_STEPS 3   /* from the upper bound of the root, 1e-6 of Pi for -3 <= x <= 4, 0 <= mu <= 5 */
 
 /* np.maximum / np.minimum: NaN wins, a tie returns b. */
 static double np_max(double a, double b) {
@@ -63,6 +64,19 @@ void fge_inflow_newton(int count, double *work) {
     }
 }
 
+void fge_inflow_solve(int count, int has_mu, double *work) {
+    if (!fge_inflow_start(count, has_mu, work)) {
+        return;
+    }
+    double *arg = work + FGE_ARG * count;
+    for (int step = 0; step < GLAUERT_NEWTON_STEPS; ++step) {
+        for (int k = 0; k < count; ++k) {
+            arg[k] = log(arg[k]);
+        }
+        fge_inflow_newton(count, work);
+    }
+}
+
 /* Pi = x + lambda of rotor k. */
 static double power_ratio(const double *work, int count, int k) {
     return work[FGE_LAMBDA * count + k] + work[FGE_X * count + k];
@@ -74,12 +88,16 @@ void fge_inflow_ratio(int count, const double *work, double *ratio) {
     }
 }
 
-int fge_rotor_flow(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
-                   const double *airspeed, ptrdiff_t air_stride, double *work) {
+/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL and the parasite power per rotor into
+ * PARASITE from the rotor thrusts and the body airspeed (n x 3); then the inflow (LAMBDA). */
+static void rotor_flow(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
+                       const double *airspeed, ptrdiff_t air_stride, double *work) {
     int count = 4 * n;
     for (int i = 0; i < n; ++i) {
         const double *air = airspeed + i * air_stride;
         double in_plane = params->forward_flight ? hypot(air[0], air[1]) : 0.0;
+        double speed = sqrt(air[0] * air[0] + air[1] * air[1] + air[2] * air[2]);
+        double parasite = params->parasite_per_rotor * (speed * speed * speed);
         for (int j = 0; j < 4; ++j) {
             int k = 4 * i + j;
             double thrust = np_max(thrusts[i * thrust_stride + j], 0.0);
@@ -88,15 +106,18 @@ int fge_rotor_flow(const fge_power_params *params, int n, const double *thrusts,
             work[FGE_X * count + k] = air[2] * inv_v_h;
             work[FGE_MU * count + k] = in_plane * inv_v_h;
             work[FGE_IDEAL * count + k] = thrust * v_h;
+            work[FGE_PARASITE * count + k] = parasite;
         }
     }
-    return fge_inflow_start(count, params->forward_flight, work);
+    fge_inflow_solve(count, params->forward_flight, work);
 }
 
-void fge_electrical_power(const fge_power_params *params, int n, const double *speeds, ptrdiff_t speed_stride,
-                          const double *parasite, double *work, double *power) {
+void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
+                       const double *speeds, ptrdiff_t speed_stride, const double *airspeed, ptrdiff_t air_stride,
+                       double *work, double *power) {
+    rotor_flow(params, n, thrusts, thrust_stride, airspeed, air_stride, work);
     int count = 4 * n;
-    const double *ideal = work + FGE_IDEAL * count;
+    const double *ideal = work + FGE_IDEAL * count, *parasite = work + FGE_PARASITE * count;
     double *shaft = work + FGE_SHAFT * count, *current = work + FGE_CURRENT * count;
     double *voltage = work + FGE_VOLTAGE * count;
     for (int i = 0; i < n; ++i) {
@@ -105,18 +126,15 @@ void fge_electrical_power(const fge_power_params *params, int n, const double *s
             int k = 4 * i + j;
             double ratio = power_ratio(work, count, k);
             if (params->model == FGE_MOMENTUM) {
-                shaft[k] = (ratio + params->loss_factor) * ideal[k];
-                if (parasite != NULL) shaft[k] += parasite[i];
-                sum = j == 0 ? shaft[k] : sum + shaft[k];
+                shaft[k] = (ratio + params->loss_factor) * ideal[k] + parasite[k];
+                sum += shaft[k];
             } else {
                 double speed = np_max(speeds[i * speed_stride + j], 0.0);
-                shaft[k] = params->torque_coefficient * speed * speed * speed + (ratio - 1.0) * ideal[k];
-                if (parasite != NULL) shaft[k] += parasite[i];
+                shaft[k] = params->torque_coefficient * speed * speed * speed + (ratio - 1.0) * ideal[k] + parasite[k];
                 shaft[k] = np_max(shaft[k], 0.0);
                 current[k] = shaft[k] / np_max(speed, STOPPED_ROTOR_SPEED) * params->motor_kv + params->no_load_current;
                 voltage[k] = speed / params->motor_kv + params->winding_resistance * current[k];
-                double electrical = voltage[k] * current[k];
-                sum = j == 0 ? electrical : sum + electrical;
+                sum += voltage[k] * current[k];
             }
         }
         power[i] = sum * params->inv_drive_efficiency + params->avionics_power;
@@ -173,4 +191,12 @@ int fge_meter_account(const fge_battery_params *params, int n, const double *new
     }
     fge_battery_draw(params, n, power, dt, soc, voltage, current, depleted);
     return -1;
+}
+
+int fge_meter_tick(void *meter, const double *rows) {
+    fge_meter *m = (fge_meter *)meter;
+    fge_vehicle_power(m->power_params, m->n, rows + m->thrust_column, m->row_stride, rows + m->speed_column,
+                      m->row_stride, rows + m->air_column, m->row_stride, m->work, m->new_power);
+    return fge_meter_account(m->battery_params, m->n, m->new_power, m->dt, m->power, m->energy_j, m->soc, m->voltage,
+                             m->current, m->depleted);
 }

@@ -1,11 +1,9 @@
 /* Per-tick energy arithmetic of n identical quads (envs/energy: inflow.py, momentum.py, bldc.py, battery.py, meter.py).
  *
  * SI units; rotor arrays are n x 4 row-major float64 (inputs with a row stride in doubles), vehicle arrays n.
- * No allocation, statics, globals or I/O: plain ctypes calls. The formulas are evaluated in the order the
- * NumPy code they replaced used (compiled without FMA contraction), so results are bit-identical to it.
- * Two steps stay in NumPy because its SIMD log and pow differ from libm in the last bit: log() in the
- * Glauert Newton step (the caller applies np.log to the ARG row between fge_inflow_newton calls) and the
- * parasite power 0.5 rho C_d A |V|^3 / 4 (passed in per vehicle).
+ * No allocation, statics, globals or I/O: plain ctypes calls, or a function pointer (fge_meter_tick) that the
+ * world's C tick loop calls after every tick. Compiled without FMA contraction, so results do not depend on the
+ * machine's vector units.
  */
 #ifndef FG_ENERGY_H
 #define FG_ENERGY_H
@@ -13,7 +11,7 @@
 #include <stddef.h>
 
 /* Rows of the per-rotor work buffer (each `count` doubles, count = 4 n for a fleet). */
-enum { FGE_X, FGE_MU, FGE_LAMBDA, FGE_FLOOR, FGE_ARG, FGE_IDEAL, FGE_SHAFT, FGE_CURRENT, FGE_VOLTAGE, FGE_ROWS };
+enum { FGE_X, FGE_MU, FGE_LAMBDA, FGE_FLOOR, FGE_ARG, FGE_IDEAL, FGE_PARASITE, FGE_SHAFT, FGE_CURRENT, FGE_VOLTAGE, FGE_ROWS };
 
 /* Power model ids (models.py EnergyModelId). */
 enum { FGE_MOMENTUM = 0, FGE_BLDC = 1 };
@@ -30,6 +28,7 @@ typedef struct {
     double winding_resistance;   /* bldc: R, ohm */
     double no_load_current;      /* bldc: I_0, A */
     double avionics_power;       /* P_avionics, W */
+    double parasite_per_rotor;   /* rho C_d A / 8: a body drag the world does not apply, per rotor, W/(m/s)^3 */
 } fge_power_params;
 
 /* One pack (battery.py Battery); the OCV table has `points` strictly rising SOC breakpoints. */
@@ -49,21 +48,21 @@ typedef struct {
  * bound and FLOOR, and written ARG (the first log argument); otherwise 0. */
 int fge_inflow_start(int count, int has_mu, double *work);
 
-/* One Newton step on Glauert's equation in log form; ARG must hold log(ARG) (np.log). Updates LAMBDA and ARG. */
+/* One Newton step on Glauert's equation in log form; ARG must hold log(ARG). Updates LAMBDA and ARG. */
 void fge_inflow_newton(int count, double *work);
+
+/* The inflow LAMBDA of `count` rotors from X (and MU): fge_inflow_start, then its Newton steps when it asks. */
+void fge_inflow_solve(int count, int has_mu, double *work);
 
 /* Pi = X + LAMBDA into ratio (count), after the inflow is solved. */
 void fge_inflow_ratio(int count, const double *work, double *ratio);
 
-/* Static ideal power T v_h into IDEAL and the ratios x, mu into X, MU from the rotor thrusts and the body
- * airspeed (n x 3); then fge_inflow_start. Returns its result. */
-int fge_rotor_flow(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
-                   const double *airspeed, ptrdiff_t air_stride, double *work);
-
-/* Per-rotor SHAFT (bldc also CURRENT and VOLTAGE) from the flow rows, Pi = LAMBDA + X, the rotor speeds and the
- * per-vehicle parasite power per rotor (NULL for none); electrical power of each vehicle into power (n). */
-void fge_electrical_power(const fge_power_params *params, int n, const double *speeds, ptrdiff_t speed_stride,
-                          const double *parasite, double *work, double *power);
+/* Electrical power of each of n vehicles into power (n, W) from the rotor thrusts, rotor speeds (n x 4, N and
+ * rad/s) and body airspeed (n x 3, m/s, FLU); the per-rotor rows (IDEAL, PARASITE, SHAFT; bldc also CURRENT and
+ * VOLTAGE) stay in work. */
+void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
+                       const double *speeds, ptrdiff_t speed_stride, const double *airspeed, ptrdiff_t air_stride,
+                       double *work, double *power);
 
 /* E(SOC) of the pack by linear interpolation (NumPy interp: clipped to the table ends, NaN stays NaN). */
 void fge_open_circuit_voltage(const fge_battery_params *params, int n, const double *soc, double *emf);
@@ -76,5 +75,22 @@ void fge_battery_draw(const fge_battery_params *params, int n, const double *pow
  * draw it; returns -1. Otherwise returns the index of the first non-finite entry and writes nothing. */
 int fge_meter_account(const fge_battery_params *params, int n, const double *new_power, double dt, double *power,
                       double *energy_j, double *soc, double *voltage, double *current, unsigned char *depleted);
+
+/* A meter (meter.py EnergyMeter): its model and packs, the n vehicles' state arrays, and where the rotor thrusts,
+ * rotor speeds and body airspeed sit in the rows of a packed vehicle state (columns, row stride in doubles). */
+typedef struct {
+    const fge_power_params *power_params;
+    const fge_battery_params *battery_params;
+    int n;
+    double dt;
+    ptrdiff_t thrust_column, speed_column, air_column, row_stride;
+    double *work; /* FGE_ROWS x 4 n */
+    double *new_power, *power, *energy_j, *soc, *voltage, *current;
+    unsigned char *depleted;
+} fge_meter;
+
+/* One meter tick from the packed state rows of its n vehicles: fge_vehicle_power, then fge_meter_account.
+ * `meter` is an fge_meter (void * so that the world's tick loop can hold it as an opaque observer). */
+int fge_meter_tick(void *meter, const double *rows);
 
 #endif

@@ -5,6 +5,9 @@
 
 #define RAW_WIDTH 22
 #define PACKED_WIDTH 24
+#define GROUND_EFFECT_MIN_HEIGHT_RADII 0.5 /* aero.py */
+#define WAKE_SPREADING_RATE 0.1             /* aero.py */
+#define PI 3.14159265358979323846
 
 void fgw_thrusts(const fgw_rotor_params *params, int n, const double *speeds, const double *factor, double *thrusts) {
     for (int k = 0; k < 4 * n; ++k) {
@@ -35,6 +38,140 @@ int fgw_rotor_step(const fgw_rotor_params *params, int n, const double *commands
     }
     fgw_thrusts(params, n, speeds, factor, thrusts);
     return -1;
+}
+
+/* out = R^T v for the row-major body -> world matrix R. */
+static void to_body(const double *r, const double *v, double *out);
+
+void fgw_wind_output(const fgw_wind *wind, const double *state, double *velocity) {
+    for (int k = 0; k < 3; ++k) {
+        const double *x = state + 2 * k;
+        double gust = wind->c[k][0] * x[0] + (wind->order[k] == 2 ? wind->c[k][1] * x[1] : 0.0);
+        velocity[k] = wind->mean[k] + wind->sigma[k] * gust;
+    }
+}
+
+void fgw_wind_step(const fgw_wind *wind, double *state, const double *noise, double *velocity) {
+    for (int k = 0; k < 3; ++k) {
+        double *x = state + 2 * k;
+        const double *a = wind->a[k], *b = wind->b[k];
+        if (wind->order[k] == 1) {
+            x[0] = a[0] * x[0] + b[0] * noise[k];
+        } else {
+            double x0 = a[0] * x[0] + a[1] * x[1] + b[0] * noise[k];
+            double x1 = a[2] * x[0] + a[3] * x[1] + b[1] * noise[k];
+            x[0] = x0;
+            x[1] = x1;
+        }
+    }
+    fgw_wind_output(wind, state, velocity);
+}
+
+void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor) {
+    double floor = GROUND_EFFECT_MIN_HEIGHT_RADII * model->rotor_radius;
+    for (int i = 0; i < n; ++i) {
+        const double *row = raw + RAW_WIDTH * i, *third_row = row + 13 + 6; /* R[2][:] */
+        for (int j = 0; j < 4; ++j) {
+            const double *hub = model->rotor_offsets + 3 * j;
+            double height = row[2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
+            height = height > floor ? height : floor;
+            double ratio = model->rotor_radius / (4.0 * height);
+            factor[4 * i + j] = 1.0 / (1.0 - ratio * ratio);
+        }
+    }
+}
+
+int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
+                       const double *air, double *speeds, double *thrusts, double *force, double *torque) {
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < 4; ++j) {
+            if (!isfinite(commands[i * row_stride + j])) {
+                return 4 * i + j;
+            }
+        }
+    }
+    const double *m = model->thrust_to_wrench;
+    for (int i = 0; i < n; ++i) {
+        double factor[4];
+        if (model->ground_effect) {
+            fgw_ground_factor(model, 1, raw + RAW_WIDTH * i, factor);
+        }
+        fgw_rotor_step(&model->rotors, 1, commands + i * row_stride, row_stride,
+                       model->ground_effect ? factor : NULL, speeds + 4 * i, thrusts + 4 * i);
+        const double *t = thrusts + 4 * i;
+        double wrench[4];
+        for (int r = 0; r < 4; ++r) {
+            wrench[r] = m[4 * r] * t[0] + m[4 * r + 1] * t[1] + m[4 * r + 2] * t[2] + m[4 * r + 3] * t[3];
+        }
+        double *f = force + 3 * i;
+        f[0] = 0.0;
+        f[1] = 0.0;
+        f[2] = wrench[0];
+        memcpy(torque + 3 * i, wrench + 1, 3 * sizeof(double));
+        if (!model->body_drag && !model->rotor_drag) {
+            continue;
+        }
+        const double *row = raw + RAW_WIDTH * i;
+        double relative[3], airspeed[3];
+        for (int k = 0; k < 3; ++k) {
+            relative[k] = row[3 + k] - (air != NULL ? air[3 * i + k] : 0.0);
+        }
+        to_body(row + 13, relative, airspeed);
+        if (model->body_drag) {
+            for (int k = 0; k < 3; ++k) {
+                f[k] -= 0.5 * model->air_density * model->drag_area[k] * fabs(airspeed[k]) * airspeed[k];
+            }
+        }
+        if (model->rotor_drag) {
+            const double *w = speeds + 4 * i;
+            double spin = w[0] + w[1] + w[2] + w[3];
+            f[0] -= model->rotor_drag_coefficient * spin * airspeed[0];
+            f[1] -= model->rotor_drag_coefficient * spin * airspeed[1];
+        }
+    }
+    return -1;
+}
+
+void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const double *thrusts, const double *wind,
+                      double *air) {
+    for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) {
+            air[3 * i + k] = wind != NULL ? wind[k] : 0.0;
+        }
+    }
+    if (!model->downwash || n < 2) {
+        return;
+    }
+    double wake_radius = sqrt(model->disk_area_total / PI) / sqrt(2.0);
+    for (int j = 0; j < n; ++j) { /* source */
+        const double *t = thrusts + 4 * j, *source = raw + RAW_WIDTH * j;
+        double total = t[0] + t[1] + t[2] + t[3];
+        total = total > 0.0 ? total : 0.0;
+        double wake_speed = 2.0 * sqrt(total / (2.0 * model->air_density * model->disk_area_total));
+        for (int i = 0; i < n; ++i) { /* receiver */
+            const double *receiver = raw + RAW_WIDTH * i;
+            double dz = source[2] - receiver[2];
+            if (i == j || !(dz > 0.0)) {
+                continue;
+            }
+            double radial = hypot(source[0] - receiver[0], source[1] - receiver[1]);
+            double jet_radius = wake_radius + WAKE_SPREADING_RATE * dz;
+            double spread = radial / jet_radius;
+            air[3 * i + 2] -= wake_speed * (wake_radius / jet_radius) * exp(-(spread * spread));
+        }
+    }
+}
+
+void fgw_rotation(const double *q, double *r) {
+    double d = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    double s = 2.0 / d;
+    double xs = q[0] * s, ys = q[1] * s, zs = q[2] * s;
+    double wx = q[3] * xs, wy = q[3] * ys, wz = q[3] * zs;
+    double xx = q[0] * xs, xy = q[0] * ys, xz = q[0] * zs;
+    double yy = q[1] * ys, yz = q[1] * zs, zz = q[2] * zs;
+    r[0] = 1.0 - (yy + zz); r[1] = xy - wz;         r[2] = xz + wy;
+    r[3] = xy + wz;         r[4] = 1.0 - (xx + zz); r[5] = yz - wx;
+    r[6] = xz - wy;         r[7] = yz + wx;         r[8] = 1.0 - (xx + yy);
 }
 
 /* out = R^T v for the row-major body -> world matrix R. */

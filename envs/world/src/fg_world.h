@@ -1,7 +1,9 @@
-/* Per-tick arithmetic of the physics world for n identical quads (envs/world/world.py, rotors.py).
+/* Per-substep arithmetic of the physics world for n identical quads (envs/world/world.py, rotors.py, aero.py,
+ * wind.py): motor lag, thrust, ground effect, the body wrench, drag, downwash, Dryden wind, state packing.
+ * Both backends use it: the analytic one through ctypes, pybullet through the C tick loop (loop/).
  *
  * SI units; world ENU, body FLU; quaternions [x, y, z, w] body -> world. Arrays are row-major
- * float64, one row per vehicle. No allocation, statics, globals or I/O: plain ctypes calls.
+ * float64, one row per vehicle. No allocation, statics, globals or I/O.
  */
 #ifndef FG_WORLD_H
 #define FG_WORLD_H
@@ -33,5 +35,53 @@ int fgw_rotor_step(const fgw_rotor_params *params, int n, const double *commands
  * here (so the states are bit-identical to the NumPy formulation this replaced). */
 void fgw_pack_states(int n, const double *raw, const double *speeds, const double *thrusts, const double *air,
                      double *packed);
+
+/* Everything the substep arithmetic needs about the airframe and the switched-on effects (world.py World). */
+typedef struct {
+    fgw_rotor_params rotors;
+    double thrust_to_wrench[16];   /* row-major: (T, tau_x, tau_y, tau_z) = M (T_1, T_2, T_3, T_4), N and N*m */
+    double rotor_offsets[12];      /* hub positions, body FLU, m, one row per rotor */
+    double rotor_radius;           /* R, m */
+    double drag_area[3];           /* C_d A along body x, y, z, m^2 */
+    double rotor_drag_coefficient; /* k_d, N/(m/s)/(rad/s) per rotor */
+    double air_density;            /* rho, kg/m^3 */
+    double disk_area_total;        /* summed disk area of one vehicle, m^2 */
+    int ground_effect, body_drag, rotor_drag, downwash;
+} fgw_model;
+
+/* Dryden wind (wind.py WindField): per world axis a discrete shaping filter of order 1 or 2,
+ * x <- A x + B n, y = C x, and the wind mean + sigma y. State: 3 x 2 doubles. */
+typedef struct {
+    double mean[3];   /* m/s, world ENU */
+    double sigma[3];  /* m/s */
+    int order[3];     /* 1 or 2 */
+    double a[3][4];   /* row-major 2 x 2 (order 1: a[k][0]) */
+    double b[3][2];
+    double c[3][2];
+} fgw_wind;
+
+/* One substep of the Dryden filters under the unit-variance noise (3); the wind velocity (3) after it. */
+void fgw_wind_step(const fgw_wind *wind, double *state, const double *noise, double *velocity);
+
+/* The wind velocity (3) of the filter state. */
+void fgw_wind_output(const fgw_wind *wind, const double *state, double *velocity);
+
+/* Ground-effect thrust factors (n x 4) at the rows raw (Cheeseman-Bennett, capped at a hub height of R/2). */
+void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor);
+
+/* Before a rigid-body substep: the motors one step toward the commands (fgw_rotor_step, ground effect from the
+ * rows raw when on), then the body force (n x 3: drag x, drag y, total thrust + drag z) and body torque (n x 3),
+ * body FLU, with drag on the airspeed R^T (v - air) (air: n x 3 world, NULL for still air).
+ * Returns -1, or the flat index of the first non-finite command; then nothing is written. */
+int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
+                       const double *air, double *speeds, double *thrusts, double *force, double *torque);
+
+/* The local air velocity at each vehicle (n x 3, world ENU): wind (3, NULL for none) plus the downwash of the
+ * others' wakes (when on) from their positions and thrusts (aero.py downwash_velocity). */
+void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const double *thrusts, const double *wind,
+                      double *air);
+
+/* The row-major body -> world matrix (9) of a quaternion [x, y, z, w], as Bullet's btMatrix3x3::setRotation. */
+void fgw_rotation(const double *quaternion, double *matrix);
 
 #endif

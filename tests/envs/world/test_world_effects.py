@@ -2,15 +2,87 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from formation_gym.envs.world import AeroEffect, Backend, World, WindSpec, WorldSpec
-from formation_gym.envs.world import aero
 from formation_gym.envs.world.spec import AIR_DENSITY
 from formation_gym.envs.world.wind import WindField
 
 EAST_WIND = WindSpec(mean=(5.0, 0.0, 0.0))
+
+#: NumPy references of the world kernel's formulas (envs/world/src/fg_world.c), written independently.
+GROUND_EFFECT_MIN_HEIGHT_RADII = 0.5
+WAKE_SPREADING_RATE = 0.1
+
+
+def ground_effect_factor(rotor_height: np.ndarray, rotor_radius: float) -> np.ndarray:
+    """T_IGE / T_OGE = 1 / (1 - (R / (4 z))^2), Cheeseman & Bennett (1955).
+
+    Args:
+        rotor_height: (N, 4) height of each rotor hub above the ground, m.
+        rotor_radius: R, m.
+
+    Returns:
+        (N, 4) thrust factors >= 1, capped at the value for z = R/2 (4/3); the
+        formula's pole at z = R/4 is outside its validity.
+    """
+    height = np.maximum(rotor_height, GROUND_EFFECT_MIN_HEIGHT_RADII * rotor_radius)
+    ratio = rotor_radius / (4.0 * height)
+    return 1.0 / (1.0 - ratio * ratio)
+
+
+def rotor_drag(airspeed_body: np.ndarray, rotor_speeds: np.ndarray, coefficient: float) -> np.ndarray:
+    """Blade-flapping (induced) drag, -k_d (sum_i w_i) v_xy in the rotor plane, (N, 3) N in body FLU.
+
+    Args:
+        airspeed_body: (N, 3) body-frame airspeed, m/s.
+        rotor_speeds: (N, 4) rad/s.
+        coefficient: k_d, N/(m/s)/(rad/s) per rotor.
+    """
+    force = np.zeros_like(airspeed_body)
+    force[:, :2] = -coefficient * rotor_speeds.sum(axis=1, keepdims=True) * airspeed_body[:, :2]
+    return force
+
+
+def downwash_velocity(
+    positions: np.ndarray, total_thrust: np.ndarray, disk_area_total: float, air_density: float
+) -> np.ndarray:
+    """Downward air velocity that the wakes of the other vehicles induce at each vehicle, (N, 3) m/s, world ENU.
+
+    Model (momentum theory + a turbulent round jet): a vehicle of thrust T and
+    total disk area A leaves a fully developed wake of velocity
+    w_0 = 2 sqrt(T / (2 rho A)) and radius R_0 = sqrt(A / pi) / sqrt(2)
+    (the contracted wake). Below it the jet widens linearly,
+    R(dz) = R_0 + k dz with k = :data:`WAKE_SPREADING_RATE`; conserving
+    momentum flux gives a centreline speed w_0 R_0 / R(dz) and a Gaussian
+    radial profile exp(-(r / R)^2). Only vehicles below the source (dz > 0)
+    are affected. Tilt of the source is ignored.
+
+    Args:
+        positions: (N, 3) world ENU, m.
+        total_thrust: (N,) total rotor thrust of each vehicle, N.
+        disk_area_total: A, the summed disk area of one vehicle's rotors, m^2.
+        air_density: rho, kg/m^3.
+    """
+    count = positions.shape[0]
+    velocity = np.zeros((count, 3))
+    if count < 2:
+        return velocity
+    wake_speed = 2.0 * np.sqrt(np.maximum(total_thrust, 0.0) / (2.0 * air_density * disk_area_total))
+    wake_radius = math.sqrt(disk_area_total / math.pi) / math.sqrt(2.0)
+    # dz[i, j] = height of source j above receiver i; r[i, j] = horizontal distance.
+    dz = positions[None, :, 2] - positions[:, None, 2]
+    offset = positions[None, :, :2] - positions[:, None, :2]
+    radial = np.hypot(offset[..., 0], offset[..., 1])
+    below = dz > 0.0
+    jet_radius = wake_radius + WAKE_SPREADING_RATE * np.where(below, dz, 0.0)
+    speed = wake_speed[None, :] * (wake_radius / jet_radius) * np.exp(-((radial / jet_radius) ** 2))
+    velocity[:, 2] = -np.where(below, speed, 0.0).sum(axis=1)
+    return velocity
+
 
 
 def _hover_ticks(spec: WorldSpec, start, ticks: int, backend=Backend.ANALYTIC):
@@ -39,19 +111,19 @@ def test_rotor_drag_is_linear_in_rotor_speed_and_airspeed():
     frame = world.vehicle.airframe
     expected = frame.rotor_drag_coefficient * 4 * world.vehicle.hover_rotor_speed * 5.0 / frame.mass
     assert states.velocity[0, 0] / states.time == pytest.approx(expected, rel=0.02)
-    force = aero.rotor_drag(np.array([[1.0, -2.0, 3.0]]), np.full((1, 4), 100.0), 1e-4)
+    force = rotor_drag(np.array([[1.0, -2.0, 3.0]]), np.full((1, 4), 100.0), 1e-4)
     np.testing.assert_allclose(force, [[-0.04, 0.08, 0.0]])
 
 
 def test_ground_effect_follows_cheeseman_bennett_and_fades_with_height():
     radius = 0.127
-    factor = aero.ground_effect_factor(np.array([[radius, 2 * radius, 10.0, 0.0]]), radius)
+    factor = ground_effect_factor(np.array([[radius, 2 * radius, 10.0, 0.0]]), radius)
     np.testing.assert_allclose(factor[0, :3], [1 / (1 - 1 / 16), 1 / (1 - 1 / 64), 1 / (1 - (radius / 40) ** 2)])
     assert factor[0, 3] == pytest.approx(4 / 3)  # capped below z = R/2
     spec = WorldSpec(effects={AeroEffect.GROUND_EFFECT})
     world, low = _hover_ticks(spec, [(0.0, 0.0, 0.2)], ticks=1, backend=Backend.PYBULLET)
     plain = world.vehicle.airframe.thrust_coefficient * low.rotor_speeds**2
-    np.testing.assert_allclose(low.rotor_thrusts / plain, aero.ground_effect_factor(np.full((1, 4), 0.2), radius), rtol=1e-3)
+    np.testing.assert_allclose(low.rotor_thrusts / plain, ground_effect_factor(np.full((1, 4), 0.2), radius), rtol=1e-3)
     _, climbing = _hover_ticks(spec, [(0.0, 0.0, 0.2)], ticks=50, backend=Backend.PYBULLET)
     assert climbing.velocity[0, 2] > 0.03  # hover speed lifts more than the weight near the ground (+2.6 %)
     _, high = _hover_ticks(spec, [(0.0, 0.0, 5.0)], ticks=50, backend=Backend.PYBULLET)
@@ -72,7 +144,7 @@ def test_downwash_pushes_only_the_vehicle_below():
 def test_downwash_speed_matches_momentum_theory_at_the_source():
     area = 4 * np.pi * 0.127**2
     thrust = 1.54 * 9.80665
-    velocity = aero.downwash_velocity(np.array([[0.0, 0.0, 1e-9], [0.0, 0.0, 0.0]]), np.array([thrust, thrust]), area, AIR_DENSITY)
+    velocity = downwash_velocity(np.array([[0.0, 0.0, 1e-9], [0.0, 0.0, 0.0]]), np.array([thrust, thrust]), area, AIR_DENSITY)
     hover_induced = np.sqrt(thrust / (2 * AIR_DENSITY * area))
     assert velocity[1, 2] == pytest.approx(-2 * hover_induced, rel=1e-6)
     assert velocity[0, 2] == 0.0

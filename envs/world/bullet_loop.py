@@ -1,0 +1,124 @@
+"""The controller tick loop of a pybullet world, in C (``loop/fg_bullet_loop.c``, module ``_bullet_loop``).
+
+One :class:`BulletLoop` flies whole ticks without returning to the interpreter:
+per substep the world kernel's arithmetic (motor lag, ground effect, wrench, drag,
+wind, downwash), one force and one torque per body through pybullet's own
+functions, ``stepSimulation``, the contact list and the body states; per tick the
+packed vehicle states. Two optional C hooks close the loop, each a function
+address with its context: a *controller* called before each tick on the packed
+states (the firmware's ``fg_step_rows``) whose rotor commands the tick then flies,
+and an *observer* called after each tick (the energy meter's ``fge_meter_tick``).
+The world that owns the loop owns every buffer it writes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import NamedTuple
+
+import numpy as np
+import pybullet
+
+from formation_gym.envs.world import _bullet_loop
+from formation_gym.envs.world.pybullet_backend import PybulletBackend
+from formation_gym.envs.world.states import CollisionKind
+
+#: Kind codes of the C loop's contact events, in CollisionKind order.
+KIND_CODES: dict[CollisionKind, int] = {CollisionKind.GROUND: 0, CollisionKind.OBSTACLE: 1, CollisionKind.VEHICLE: 2}
+_KIND_OF_CODE = {code: kind for kind, code in KIND_CODES.items()}
+
+
+@dataclasses.dataclass(frozen=True)
+class Contact:
+    """One side of a contact seen in a substep: at ``tick`` of a run, ``vehicle`` touched ``kind`` ``other_index``
+    (-1 for the ground) moving at ``speed_before`` m/s just before that substep."""
+
+    tick: int
+    vehicle: int
+    kind: CollisionKind
+    other_index: int
+    speed_before: float
+
+
+class LoopResult(NamedTuple):
+    """What a run flew: ``ticks`` whole ticks; the flat index of a non-finite rotor command or -1; the vehicle
+    whose observer (energy) input was not finite or -1; the contacts seen, as the C loop reports them
+    (tick, vehicle, kind code, other index, speed before; :func:`contacts` names them)."""
+
+    ticks: int
+    bad_command: int
+    bad_observer: int
+    events: list[tuple[int, int, int, int, float]]
+
+
+def contacts(result: LoopResult) -> list[Contact]:
+    """The contacts of a run as :class:`Contact` records."""
+    return [Contact(tick, vehicle, _KIND_OF_CODE[code], other, speed) for tick, vehicle, code, other, speed in result.events]
+
+
+def _address(array: np.ndarray | None) -> int | None:
+    return None if array is None else int(array.ctypes.data)
+
+
+class BulletLoop:
+    """The C tick loop over ``backend``'s bodies, writing the world's buffers.
+
+    Args:
+        backend: The pybullet client and bodies.
+        model_address: Address of the world's ``fgw_model``.
+        substeps: Bullet steps per tick.
+        buffers: raw (N, 22), speeds (N, 4), thrusts (N, 4), air (N, 3), packed (N, 24), force (N, 3),
+            torque (N, 3) and speed_before (N,) float64 C-contiguous arrays, kept alive by the caller.
+        moving_air: Wind or downwash is on: the air velocity is updated after every substep.
+        state_every_substep: Read the bodies after every substep (effects read the state), not only the last.
+        wind: ``(fgw_wind address or None for a constant wind, state, velocity)``, or ``None`` for no wind.
+    """
+
+    def __init__(
+        self,
+        backend: PybulletBackend,
+        model_address: int,
+        substeps: int,
+        buffers: tuple[np.ndarray, ...],
+        *,
+        moving_air: bool,
+        state_every_substep: bool,
+        wind: tuple[int | None, np.ndarray, np.ndarray] | None,
+    ) -> None:
+        for array in buffers:
+            if array.dtype != np.float64 or not array.flags.c_contiguous:
+                raise ValueError("loop buffers must be C-contiguous float64 arrays")
+        kinds = backend.body_kinds()
+        size = max(kinds) + 1
+        codes, indices = [-1] * size, [0] * size
+        for body, (kind, index) in kinds.items():
+            codes[body], indices[body] = KIND_CODES[kind], index
+        wind_addresses = None if wind is None else (wind[0], _address(wind[1]), _address(wind[2]))
+        self._buffers = buffers
+        self._loop = _bullet_loop.Loop(
+            pybullet, backend.client, tuple(backend.bodies), tuple(codes), tuple(indices), model_address, substeps,
+            moving_air, state_every_substep, tuple(_address(array) for array in buffers), wind_addresses,
+        )
+        self._hooks: list[object] = []
+
+    def set_controller(self, function: int, context: object, context_address: int, commands: np.ndarray) -> None:
+        """Fly the controller ``function(context, packed_rows)`` before each tick; it writes ``commands``
+        ((N, 4) rotor speeds, rad/s, rows of adjacent doubles; kept alive with ``context``)."""
+        if commands.strides[1] != 8 or commands.strides[0] % 8:
+            raise ValueError("controller commands must be rows of adjacent doubles")
+        self._hooks += [context, commands]
+        self._loop.set_controller(function, context_address, _address(commands), commands.strides[0] // 8)
+
+    def set_observer(self, function: int, context: object, context_address: int) -> None:
+        """Call ``function(context, packed_rows)`` after each tick (``context`` is kept alive)."""
+        self._hooks.append(context)
+        self._loop.set_observer(function, context_address)
+
+    def read(self) -> None:
+        """The bodies' states into the raw and packed buffers (after a reset)."""
+        self._loop.read()
+
+    def run(self, ticks: int, commands: np.ndarray | None, noise: np.ndarray | None) -> LoopResult:
+        """Fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64), or under the
+        controller when ``None``; ``noise`` holds the wind filter's ticks * substeps * 3 unit normals."""
+        return LoopResult._make(self._loop.run(ticks, commands, noise))

@@ -1,0 +1,491 @@
+/* The controller tick loop over pybullet, in C: formation_gym.envs.world._bullet_loop.
+ *
+ * One Loop holds a pybullet client's bodies and the world's buffers. Loop.run(ticks, ...) flies `ticks`
+ * controller ticks without returning to the interpreter: per tick an optional controller (the firmware's
+ * fg_step_rows) turns the packed states into rotor commands; per substep the world arithmetic of fg_world.c
+ * (motor lag, ground effect, wrench, drag, wind, downwash) gives each body one force and one torque, applied
+ * in its link frame at the centre of mass through pybullet's own Python functions, then stepSimulation, the
+ * contact list and the body states; per tick the states are packed and an optional observer (the energy
+ * meter's fge_meter_tick) accounts the tick. The Python World (world.py) owns every buffer and keeps it alive.
+ *
+ * The pybullet calls are those of the Python path they replace (applyExternalForce, applyExternalTorque,
+ * stepSimulation, getContactPoints, getBasePositionAndOrientation, getBaseVelocity), with the same arguments;
+ * only the interpreter between them is gone. The rotation matrix is computed here (fgw_rotation, Bullet's
+ * formula) instead of by a getMatrixFromQuaternion call.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "fg_world.h"
+
+#define RAW_WIDTH 22
+
+typedef uint32_t (*controller_fn)(void *context, const double *rows);
+typedef int (*observer_fn)(void *context, const double *rows);
+
+/* Pybullet functions and the constant arguments of their calls. */
+typedef struct {
+    PyObject *apply_force, *apply_torque, *step_simulation, *contacts, *pose, *velocity;
+    PyObject *client, *link_frame, *base_link, *any_body, *any_link, *origin;
+} bullet_api;
+
+typedef struct {
+    PyObject_HEAD
+    bullet_api api;
+    PyObject *bodies; /* tuple of body ids (PyLong), one per vehicle */
+    int n, substeps, moving_air, state_every_substep;
+    Py_ssize_t body_count;
+    int *body_kind, *body_index; /* per pybullet body id: kind code (-1 none) and index */
+    const fgw_model *model;
+    const fgw_wind *wind;
+    double *wind_state, *wind_velocity;
+    double *raw, *speeds, *thrusts, *air, *packed, *force, *torque, *speed_before;
+    controller_fn controller;
+    void *controller_context;
+    const double *controller_commands;
+    Py_ssize_t controller_stride;
+    observer_fn observer;
+    void *observer_context;
+} Loop;
+
+static void *as_pointer(PyObject *value) {
+    return value == Py_None ? NULL : PyLong_AsVoidPtr(value);
+}
+
+static int call_ignoring_result(PyObject *function, PyObject *const *args, size_t count) {
+    PyObject *result = PyObject_Vectorcall(function, args, count, NULL);
+    if (result == NULL) {
+        return -1;
+    }
+    Py_DECREF(result);
+    return 0;
+}
+
+static PyObject *vector3(const double *v) {
+    return Py_BuildValue("(ddd)", v[0], v[1], v[2]);
+}
+
+/* Copy a tuple of `count` floats into out. */
+static int read_floats(PyObject *tuple, Py_ssize_t count, double *out) {
+    if (!PyTuple_Check(tuple) || PyTuple_GET_SIZE(tuple) != count) {
+        PyErr_SetString(PyExc_TypeError, "pybullet returned an unexpected state layout");
+        return -1;
+    }
+    for (Py_ssize_t k = 0; k < count; ++k) {
+        out[k] = PyFloat_AsDouble(PyTuple_GET_ITEM(tuple, k));
+    }
+    return PyErr_Occurred() ? -1 : 0;
+}
+
+/* Two tuples of `first` and `second` floats, as getBasePositionAndOrientation and getBaseVelocity return. */
+static int read_pair(PyObject *function, PyObject *body, PyObject *client, Py_ssize_t first, double *a,
+                     Py_ssize_t second, double *b) {
+    PyObject *args[2] = {body, client};
+    PyObject *pair = PyObject_Vectorcall(function, args, 2, NULL);
+    if (pair == NULL) {
+        return -1;
+    }
+    int status = -1;
+    if (PyTuple_Check(pair) && PyTuple_GET_SIZE(pair) == 2) {
+        status = read_floats(PyTuple_GET_ITEM(pair, 0), first, a) || read_floats(PyTuple_GET_ITEM(pair, 1), second, b);
+    } else {
+        PyErr_SetString(PyExc_TypeError, "pybullet returned an unexpected state layout");
+    }
+    Py_DECREF(pair);
+    return status ? -1 : 0;
+}
+
+/* raw rows: position, velocity, quaternion, world angular velocity, rotation matrix. */
+static int read_states(Loop *self) {
+    for (int i = 0; i < self->n; ++i) {
+        double *row = self->raw + RAW_WIDTH * i;
+        PyObject *body = PyTuple_GET_ITEM(self->bodies, i);
+        if (read_pair(self->api.pose, body, self->api.client, 3, row, 4, row + 6) ||
+            read_pair(self->api.velocity, body, self->api.client, 3, row + 3, 3, row + 10)) {
+            return -1;
+        }
+        fgw_rotation(row + 6, row + 13);
+    }
+    return 0;
+}
+
+static int apply_wrenches(Loop *self) {
+    for (int i = 0; i < self->n; ++i) {
+        PyObject *body = PyTuple_GET_ITEM(self->bodies, i);
+        PyObject *force = vector3(self->force + 3 * i), *torque = vector3(self->torque + 3 * i);
+        int status = -1;
+        if (force != NULL && torque != NULL) {
+            PyObject *force_args[6] = {body, self->api.base_link, force, self->api.origin, self->api.link_frame,
+                                       self->api.client};
+            PyObject *torque_args[5] = {body, self->api.base_link, torque, self->api.link_frame, self->api.client};
+            status = call_ignoring_result(self->api.apply_force, force_args, 6) ||
+                     call_ignoring_result(self->api.apply_torque, torque_args, 5);
+        }
+        Py_XDECREF(force);
+        Py_XDECREF(torque);
+        if (status) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int vehicle_of(const Loop *self, long body) {
+    if (body < 0 || body >= self->body_count || self->body_kind[body] != 2) {
+        return -1;
+    }
+    return self->body_index[body];
+}
+
+/* Append (tick, vehicle, kind, other index, speed before the substep) for each side of each contact. */
+static int collect_contacts(Loop *self, int tick, PyObject *events) {
+    PyObject *args[5] = {self->api.any_body, self->api.any_body, self->api.any_link, self->api.any_link,
+                         self->api.client};
+    PyObject *points = PyObject_Vectorcall(self->api.contacts, args, 5, NULL);
+    if (points == NULL) {
+        return -1;
+    }
+    int status = 0;
+    if (PyTuple_Check(points)) {
+        for (Py_ssize_t p = 0; p < PyTuple_GET_SIZE(points) && !status; ++p) {
+            PyObject *point = PyTuple_GET_ITEM(points, p);
+            long body_a = PyLong_AsLong(PyTuple_GET_ITEM(point, 1)), body_b = PyLong_AsLong(PyTuple_GET_ITEM(point, 2));
+            long sides[2][2] = {{body_a, body_b}, {body_b, body_a}};
+            for (int s = 0; s < 2 && !status; ++s) {
+                int vehicle = vehicle_of(self, sides[s][0]);
+                long other = sides[s][1];
+                if (vehicle < 0 || other < 0 || other >= self->body_count || self->body_kind[other] < 0) {
+                    continue;
+                }
+                PyObject *event = Py_BuildValue("(iiiid)", tick, vehicle, self->body_kind[other],
+                                                self->body_index[other], self->speed_before[vehicle]);
+                status = event == NULL || PyList_Append(events, event);
+                Py_XDECREF(event);
+            }
+        }
+    }
+    Py_DECREF(points);
+    return status || PyErr_Occurred() ? -1 : 0;
+}
+
+static int substep(Loop *self, const double *commands, Py_ssize_t stride, const double *noise, int tick, int last,
+                   PyObject *events, int *bad_command) {
+    const double *air = self->moving_air ? self->air : NULL;
+    for (int i = 0; i < self->n; ++i) {
+        const double *v = self->raw + RAW_WIDTH * i + 3;
+        self->speed_before[i] = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    }
+    *bad_command = fgw_substep_forces(self->model, self->n, self->raw, commands, stride, air, self->speeds,
+                                      self->thrusts, self->force, self->torque);
+    if (*bad_command >= 0) {
+        return 0;
+    }
+    if (self->wind != NULL) {
+        fgw_wind_step(self->wind, self->wind_state, noise, self->wind_velocity);
+    }
+    if (apply_wrenches(self)) {
+        return -1;
+    }
+    PyObject *args[1] = {self->api.client};
+    if (call_ignoring_result(self->api.step_simulation, args, 1)) {
+        return -1;
+    }
+    if ((self->state_every_substep || last) && read_states(self)) {
+        return -1;
+    }
+    if (self->moving_air) {
+        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity,
+                         self->air);
+    }
+    return collect_contacts(self, tick, events);
+}
+
+static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise);
+
+static void pack(Loop *self) {
+    fgw_pack_states(self->n, self->raw, self->speeds, self->thrusts, self->moving_air ? self->air : NULL, self->packed);
+}
+
+/* A C-contiguous float64 buffer of exactly `count` doubles (None: no buffer, *data = NULL). */
+static int get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_buffer *view, const double **data) {
+    *data = NULL;
+    view->obj = NULL;
+    if (object == Py_None) {
+        return 0;
+    }
+    if (PyObject_GetBuffer(object, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) {
+        return -1;
+    }
+    if (view->itemsize != 8 || view->format == NULL || strcmp(view->format, "d") != 0 || view->len < 8 * count) {
+        PyErr_Format(PyExc_ValueError, "%s must be a C-contiguous float64 array of at least %zd values", name, count);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    *data = (const double *)view->buf;
+    return 0;
+}
+
+/* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events).
+ * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick, or None to fly the
+ * controller; noise: ticks * substeps * 3 unit normals for the wind filter, or None. */
+static PyObject *Loop_run(Loop *self, PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 3) {
+        PyErr_SetString(PyExc_TypeError, "run(ticks, commands, noise)");
+        return NULL;
+    }
+    int ticks = (int)PyLong_AsLong(args[0]);
+    if (ticks < 0 || PyErr_Occurred()) {
+        if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "ticks must be >= 0");
+        return NULL;
+    }
+    Py_buffer commands_view, noise_view;
+    const double *given, *noise;
+    if (get_doubles(args[1], 4 * (Py_ssize_t)self->n, "commands", &commands_view, &given)) {
+        return NULL;
+    }
+    Py_ssize_t noise_count = self->wind != NULL ? 3 * (Py_ssize_t)ticks * self->substeps : 0;
+    if (get_doubles(args[2], noise_count, "noise", &noise_view, &noise)) {
+        PyBuffer_Release(&commands_view);
+        return NULL;
+    }
+    PyObject *result = fly(self, ticks, given, noise);
+    if (commands_view.obj != NULL) PyBuffer_Release(&commands_view);
+    if (noise_view.obj != NULL) PyBuffer_Release(&noise_view);
+    return result;
+}
+
+static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise) {
+    Py_ssize_t stride = 4;
+    if (given == NULL && self->controller == NULL) {
+        PyErr_SetString(PyExc_ValueError, "no rotor commands and no controller");
+        return NULL;
+    }
+    if (self->wind != NULL && noise == NULL && ticks > 0) {
+        PyErr_SetString(PyExc_ValueError, "the wind needs its noise");
+        return NULL;
+    }
+    PyObject *events = PyList_New(0);
+    if (events == NULL) {
+        return NULL;
+    }
+    int bad_command = -1, bad_observer = -1, tick = 0;
+    for (; tick < ticks; ++tick) {
+        const double *commands = given;
+        if (commands == NULL) {
+            self->controller(self->controller_context, self->packed);
+            commands = self->controller_commands;
+            stride = self->controller_stride;
+        }
+        for (int s = 0; s < self->substeps; ++s) {
+            const double *substep_noise = noise == NULL ? NULL : noise + 3 * ((size_t)tick * self->substeps + s);
+            if (substep(self, commands, stride, substep_noise, tick, s == self->substeps - 1, events, &bad_command)) {
+                Py_DECREF(events);
+                return NULL;
+            }
+            if (bad_command >= 0) {
+                break;
+            }
+        }
+        if (bad_command >= 0) {
+            break;
+        }
+        pack(self);
+        if (self->observer != NULL) {
+            bad_observer = self->observer(self->observer_context, self->packed);
+            if (bad_observer >= 0) {
+                break;
+            }
+        }
+    }
+    return Py_BuildValue("(iiiN)", tick, bad_command, bad_observer, events);
+}
+
+/* read(): the bodies' states into the raw rows, then the packed rows (after a reset). */
+static PyObject *Loop_read(Loop *self, PyObject *Py_UNUSED(ignored)) {
+    if (read_states(self)) {
+        return NULL;
+    }
+    if (self->moving_air) {
+        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity,
+                         self->air);
+    }
+    pack(self);
+    Py_RETURN_NONE;
+}
+
+/* set_controller(function, context, commands, stride): None as function removes it. */
+static PyObject *Loop_set_controller(Loop *self, PyObject *args) {
+    PyObject *function, *context, *commands;
+    Py_ssize_t stride;
+    if (!PyArg_ParseTuple(args, "OOOn", &function, &context, &commands, &stride)) {
+        return NULL;
+    }
+    void *address = as_pointer(function), *data = as_pointer(context), *rows = as_pointer(commands);
+    if (PyErr_Occurred()) {
+        return NULL;
+    }
+    self->controller = (controller_fn)address;
+    self->controller_context = data;
+    self->controller_commands = rows;
+    self->controller_stride = stride;
+    Py_RETURN_NONE;
+}
+
+/* set_observer(function, context): None as function removes it. */
+static PyObject *Loop_set_observer(Loop *self, PyObject *args) {
+    PyObject *function, *context;
+    if (!PyArg_ParseTuple(args, "OO", &function, &context)) {
+        return NULL;
+    }
+    void *address = as_pointer(function), *data = as_pointer(context);
+    if (PyErr_Occurred()) {
+        return NULL;
+    }
+    self->observer = (observer_fn)address;
+    self->observer_context = data;
+    Py_RETURN_NONE;
+}
+
+static int load_api(bullet_api *api, PyObject *pybullet, PyObject *client) {
+    struct {
+        PyObject **slot;
+        const char *name;
+    } functions[] = {
+        {&api->apply_force, "applyExternalForce"}, {&api->apply_torque, "applyExternalTorque"},
+        {&api->step_simulation, "stepSimulation"},  {&api->contacts, "getContactPoints"},
+        {&api->pose, "getBasePositionAndOrientation"}, {&api->velocity, "getBaseVelocity"},
+        {&api->link_frame, "LINK_FRAME"},
+    };
+    for (size_t k = 0; k < sizeof functions / sizeof functions[0]; ++k) {
+        *functions[k].slot = PyObject_GetAttrString(pybullet, functions[k].name);
+        if (*functions[k].slot == NULL) {
+            return -1;
+        }
+    }
+    Py_INCREF(client);
+    api->client = client;
+    api->base_link = PyLong_FromLong(-1);
+    api->any_body = PyLong_FromLong(-1);
+    api->any_link = PyLong_FromLong(-2);
+    api->origin = Py_BuildValue("(ddd)", 0.0, 0.0, 0.0);
+    return api->base_link && api->any_body && api->any_link && api->origin ? 0 : -1;
+}
+
+static void clear_api(bullet_api *api) {
+    PyObject **slots[] = {&api->apply_force, &api->apply_torque, &api->step_simulation, &api->contacts, &api->pose,
+                          &api->velocity, &api->client, &api->link_frame, &api->base_link, &api->any_body,
+                          &api->any_link, &api->origin};
+    for (size_t k = 0; k < sizeof slots / sizeof slots[0]; ++k) {
+        Py_CLEAR(*slots[k]);
+    }
+}
+
+/* Loop(pybullet, client, bodies, body_kinds, body_indices, model, substeps, moving_air, state_every_substep,
+ *      buffers, wind) with buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses
+ *      and wind = (fgw_wind or None for a constant wind, state, velocity) addresses, or None for still air. */
+static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
+    static char *keywords[] = {"pybullet", "client", "bodies", "body_kinds", "body_indices", "model", "substeps",
+                               "moving_air", "state_every_substep", "buffers", "wind", NULL};
+    PyObject *pybullet, *client, *bodies, *kinds, *indices, *model, *buffers, *wind;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO!O!O!OippO!O", keywords, &pybullet, &client, &PyTuple_Type,
+                                     &bodies, &PyTuple_Type, &kinds, &PyTuple_Type, &indices, &model, &self->substeps,
+                                     &self->moving_air, &self->state_every_substep, &PyTuple_Type, &buffers, &wind)) {
+        return -1;
+    }
+    if (self->substeps < 1 || PyTuple_GET_SIZE(bodies) < 1 || PyTuple_GET_SIZE(kinds) != PyTuple_GET_SIZE(indices) ||
+        PyTuple_GET_SIZE(buffers) != 8) {
+        PyErr_SetString(PyExc_ValueError, "bad Loop arguments");
+        return -1;
+    }
+    if (load_api(&self->api, pybullet, client)) {
+        return -1;
+    }
+    Py_INCREF(bodies);
+    self->bodies = bodies;
+    self->n = (int)PyTuple_GET_SIZE(bodies);
+    self->body_count = PyTuple_GET_SIZE(kinds);
+    self->body_kind = PyMem_Calloc((size_t)self->body_count + 1, sizeof(int));
+    self->body_index = PyMem_Calloc((size_t)self->body_count + 1, sizeof(int));
+    if (self->body_kind == NULL || self->body_index == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (Py_ssize_t k = 0; k < self->body_count; ++k) {
+        self->body_kind[k] = (int)PyLong_AsLong(PyTuple_GET_ITEM(kinds, k));
+        self->body_index[k] = (int)PyLong_AsLong(PyTuple_GET_ITEM(indices, k));
+    }
+    double **slots[] = {&self->raw, &self->speeds, &self->thrusts, &self->air,
+                        &self->packed, &self->force, &self->torque, &self->speed_before};
+    for (int k = 0; k < 8; ++k) {
+        *slots[k] = as_pointer(PyTuple_GET_ITEM(buffers, k));
+    }
+    self->model = as_pointer(model);
+    if (wind != Py_None) {
+        if (!PyTuple_Check(wind) || PyTuple_GET_SIZE(wind) != 3) {
+            PyErr_SetString(PyExc_ValueError, "wind must be (fgw_wind or None, state, velocity) addresses or None");
+            return -1;
+        }
+        self->wind = as_pointer(PyTuple_GET_ITEM(wind, 0));
+        self->wind_state = as_pointer(PyTuple_GET_ITEM(wind, 1));
+        self->wind_velocity = as_pointer(PyTuple_GET_ITEM(wind, 2));
+    }
+    return PyErr_Occurred() ? -1 : 0;
+}
+
+static void Loop_dealloc(Loop *self) {
+    clear_api(&self->api);
+    Py_CLEAR(self->bodies);
+    PyMem_Free(self->body_kind);
+    PyMem_Free(self->body_index);
+    PyTypeObject *type = Py_TYPE(self);
+    type->tp_free((PyObject *)self);
+    Py_DECREF(type);
+}
+
+static PyMethodDef Loop_methods[] = {
+    {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL, "Fly ticks: (ticks flown, bad command, bad observer, events)."},
+    {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw and packed rows."},
+    {"set_controller", (PyCFunction)Loop_set_controller, METH_VARARGS, "Set or remove the controller hook."},
+    {"set_observer", (PyCFunction)Loop_set_observer, METH_VARARGS, "Set or remove the per-tick observer hook."},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyType_Slot Loop_slots[] = {
+    {Py_tp_doc, "The controller tick loop of a pybullet world (see envs/world/bullet_loop.py)."},
+    {Py_tp_new, PyType_GenericNew},
+    {Py_tp_init, (void *)Loop_init},
+    {Py_tp_dealloc, (void *)Loop_dealloc},
+    {Py_tp_methods, Loop_methods},
+    {0, NULL},
+};
+
+static PyType_Spec Loop_spec = {
+    "formation_gym.envs.world._bullet_loop.Loop", sizeof(Loop), 0, Py_TPFLAGS_DEFAULT, Loop_slots,
+};
+
+static int module_exec(PyObject *module) {
+    PyObject *type = PyType_FromSpec(&Loop_spec);
+    if (type == NULL) {
+        return -1;
+    }
+    int status = PyModule_AddObject(module, "Loop", type);
+    if (status) {
+        Py_DECREF(type);
+    }
+    return status;
+}
+
+static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, (void *)module_exec}, {0, NULL}};
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, "_bullet_loop", "The controller tick loop over pybullet, in C.", 0, NULL, module_slots,
+    NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC PyInit__bullet_loop(void) {
+    return PyModuleDef_Init(&module_def);
+}
