@@ -140,6 +140,7 @@ class FlightController:
         self.kernel_batch = abi.Batch(num_vehicles, *(pointer.value for pointer in self._pointers[1:]), 0)
         """The instances as ``fg_step_rows`` sees them (``fg_batch``), for C code that steps the firmware
         from the world's packed states; its ``row_stride`` is the caller's to set."""
+        self._command_fields = {name: self.commands[name] for name in COMMAND_DTYPE.names}
         self._status = self.outputs["status"]
         self._rotor_speeds = self.outputs["rotor_speeds"]
         # fg_vehicle_state is 13 packed doubles: the C array seen as plain (N, 13) float64 rows, and one
@@ -191,18 +192,16 @@ class FlightController:
         rotor_speeds rad/s. Validation happens on board: a NaN or
         out-of-range field sets Status.COMMAND_INVALID and the packet is ignored.
         """
-        selected = self.commands[vehicles]
-        selected["mode"] = int(mode)
-        selected["arm"] = int(arm)
-        fields = {
-            "position": position, "velocity": velocity, "acceleration": acceleration, "yaw": yaw,
-            "yaw_rate": yaw_rate, "yaw_acceleration": yaw_acceleration, "thrust": thrust, "roll": roll,
-            "pitch": pitch, "rotor_speeds": rotor_speeds,
-        }
-        for name, value in fields.items():
+        fields = self._command_fields
+        fields["mode"][vehicles] = int(mode)
+        fields["arm"][vehicles] = int(arm)
+        for name, value in (
+            ("position", position), ("velocity", velocity), ("acceleration", acceleration), ("yaw", yaw),
+            ("yaw_rate", yaw_rate), ("yaw_acceleration", yaw_acceleration), ("thrust", thrust), ("roll", roll),
+            ("pitch", pitch), ("rotor_speeds", rotor_speeds),
+        ):
             if value is not None:
-                selected[name] = value
-        self.commands[vehicles] = selected
+                fields[name][vehicles] = value
         self.mark_fresh(vehicles)
 
     def mark_fresh(self, vehicles: int | slice | Sequence[int] = slice(None)) -> None:
@@ -211,7 +210,7 @@ class FlightController:
         Use after writing :attr:`commands` fields directly (the fast path for planners).
         Not calling it simulates a silent uplink (the failsafe counts from the last fresh packet).
         """
-        self.commands["sequence"][vehicles] = (self.commands["sequence"][vehicles].astype(np.uint64) + 1) % 2**32
+        self._command_fields["sequence"][vehicles] += np.uint32(1)  # uint32 arithmetic wraps at 2**32
 
     def step(
         self, position: np.ndarray, velocity: np.ndarray, quaternion: np.ndarray, body_rates: np.ndarray

@@ -140,12 +140,16 @@ class ActionCodec:
             NonFiniteInputError: On NaN or inf.
             ConfigError: On a wrong shape or a component outside [-1, 1] (beyond float32 rounding).
         """
-        array = np.asarray(action, dtype=np.float64).reshape(count, -1) if np.size(action) == count * self.action_type.size else None
-        if array is None:
+        array = np.asarray(action, dtype=np.float64)
+        if array.size != count * self.action_type.size:
             raise ConfigError("action", np.shape(action), f"must hold {count} x {self.action_type.size} values")
+        array = array.reshape(count, self.action_type.size)
+        low, high = float(array.min()), float(array.max())  # NaN propagates into both
+        if low >= -1.0 and high <= 1.0:
+            return array
         if not np.isfinite(array).all():
             raise NonFiniteInputError("action", action)
-        if np.abs(array).max(initial=0.0) > 1.0 + 1e-6:
+        if low < -1.0 - 1e-6 or high > 1.0 + 1e-6:
             raise ConfigError("action", action, "components must lie in [-1, 1] (the action space)")
         return np.clip(array, -1.0, 1.0)
 

@@ -99,6 +99,9 @@ class SingleUAVEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
         start = self.task.reset(self.np_random)
+        arena = self.task.arena()
+        self._arena_low = [float(value) - ARENA_MARGIN_M for value in arena.lower]
+        self._arena_high = [float(value) + ARENA_MARGIN_M for value in arena.upper]
         self.stack.reset(start.position[None, :], np.array([start.yaw]), self.np_random)
         self.task.prepare_controller(self.stack.controller)
         self._arm_pending = True
@@ -122,7 +125,7 @@ class SingleUAVEnv(gym.Env):
         self._target = self.task.target(self._time_s, states)
         outcome = outcome_of(
             collisions,
-            crashed=bool(self.stack.has_status(Status.CRASHED)[0]),
+            crashed=bool(int(self.stack.status[0]) & Status.CRASHED),
             outside=not self._inside_arena(states.position[0]),
             depleted=bool(self.stack.meter.depleted[0]),
         )
@@ -155,10 +158,8 @@ class SingleUAVEnv(gym.Env):
 
     # ------------------------------------------------------------------ internals
     def _inside_arena(self, position: np.ndarray) -> bool:
-        arena = self.task.arena()
-        low = np.asarray(arena.lower) - ARENA_MARGIN_M
-        high = np.asarray(arena.upper) + ARENA_MARGIN_M
-        return bool(np.all(position >= low) and np.all(position <= high))
+        """Inside the task's arena (as of the last reset) with the margin."""
+        return all(low <= value <= high for low, value, high in zip(self._arena_low, position.tolist(), self._arena_high))
 
     def _observation(self) -> Any:
         states, target = self.stack.states, self.current_target

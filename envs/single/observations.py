@@ -60,7 +60,7 @@ class ObservationLayout:
             "soc": (1, 0.0, 1.0),
         }
 
-    @property
+    @functools.cached_property
     def size(self) -> int:
         return sum(size for size, _, _ in self.parts.values())
 
@@ -95,6 +95,10 @@ class ObservationLayout:
     def _clip_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self.bounds()
 
+    @functools.cached_property
+    def _no_obstacle_features(self) -> np.ndarray:
+        return self.nearest(np.zeros(3), ())
+
     def build(
         self,
         position: np.ndarray,
@@ -127,25 +131,21 @@ class ObservationLayout:
     ) -> np.ndarray:
         """(N, size) float32 observations of N vehicles at once: the arguments of :meth:`build` as (N, k) arrays, soc (N,)."""
         count = len(position)
+        out = np.empty((count, self.size))
+        np.subtract(position, origin, out=out[:, 0:3])
+        out[:, 3:7] = quaternion
+        out[:, 7:10] = velocity
+        out[:, 10:13] = body_rates
+        np.subtract(target_position, position, out=out[:, 13:16])
+        out[:, 16:19] = target_velocity
+        features = out[:, 19 : 19 + 4 * self.nearest_obstacles]
         if obstacles:
-            nearby = np.array([self.nearest(point, obstacles) for point in position])
+            features[:] = [self.nearest(point, obstacles) for point in position]
         else:
-            nearby = np.tile(self.nearest(position[0], ()), (count, 1))
-        matrix = np.concatenate(
-            [
-                position - origin,
-                quaternion,
-                velocity,
-                body_rates,
-                target_position - position,
-                target_velocity,
-                nearby,
-                np.asarray(soc, dtype=float).reshape(count, 1),
-            ],
-            axis=1,
-        )
+            features[:] = self._no_obstacle_features
+        out[:, -1] = soc
         low, high = self._clip_bounds
-        return np.clip(matrix, low, high).astype(np.float32)
+        return np.clip(out, low, high, out=out).astype(np.float32)
 
     def nearest(self, position: np.ndarray, obstacles: tuple[Obstacle, ...]) -> np.ndarray:
         """(4 K,) offsets to and distances of the nearest obstacle surface points within R."""

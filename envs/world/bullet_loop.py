@@ -13,7 +13,6 @@ The world that owns the loop owns every buffer it writes.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import NamedTuple
 
 import numpy as np
@@ -21,39 +20,41 @@ import pybullet
 
 from formation_gym.envs.world import _bullet_loop
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
-from formation_gym.envs.world.states import CollisionKind
+from formation_gym.envs.world.states import CollisionEvent, CollisionKind
 
 #: Kind codes of the C loop's contact events, in CollisionKind order.
 KIND_CODES: dict[CollisionKind, int] = {CollisionKind.GROUND: 0, CollisionKind.OBSTACLE: 1, CollisionKind.VEHICLE: 2}
-_KIND_OF_CODE = {code: kind for kind, code in KIND_CODES.items()}
+KIND_OF_CODE = {code: kind for kind, code in KIND_CODES.items()}
 
 
-@dataclasses.dataclass(frozen=True)
-class Contact:
-    """One side of a contact seen in a substep: at ``tick`` of a run, ``vehicle`` touched ``kind`` ``other_index``
-    (-1 for the ground) moving at ``speed_before`` m/s just before that substep."""
-
-    tick: int
-    vehicle: int
-    kind: CollisionKind
-    other_index: int
-    speed_before: float
+#: One side of a contact seen in a substep, as the loop reports it: (tick of the run, vehicle, kind code of
+#: :data:`KIND_CODES`, other index (-1 for the ground), the vehicle's speed just before that substep, m/s).
+Contact = tuple[int, int, int, int, float]
 
 
 class LoopResult(NamedTuple):
     """What a run flew: ``ticks`` whole ticks; the flat index of a non-finite rotor command or -1; the vehicle
     whose observer (energy) input was not finite or -1; the contacts seen, as the C loop reports them
-    (tick, vehicle, kind code, other index, speed before; :func:`contacts` names them)."""
+    (:data:`Contact`; :func:`collision_events` turns them into events)."""
 
     ticks: int
     bad_command: int
     bad_observer: int
-    events: list[tuple[int, int, int, int, float]]
+    events: list[Contact]
 
 
-def contacts(result: LoopResult) -> list[Contact]:
-    """The contacts of a run as :class:`Contact` records."""
-    return [Contact(tick, vehicle, _KIND_OF_CODE[code], other, speed) for tick, vehicle, code, other, speed in result.events]
+def collision_events(contacts: list[Contact]) -> list[tuple[int, CollisionEvent]]:
+    """One (tick, event) per (tick, vehicle, kind, other) in a stable order, with the highest speed before a
+    substep in which it was seen."""
+    fastest: dict[tuple[int, int, int, int], float] = {}
+    for tick, vehicle, code, other, speed in contacts:
+        key = (tick, vehicle, code, other)
+        if speed >= fastest.get(key, -1.0):
+            fastest[key] = speed
+    return [
+        (tick, CollisionEvent(vehicle, KIND_OF_CODE[code], other, fastest[tick, vehicle, code, other]))
+        for tick, vehicle, code, other in sorted(fastest)
+    ]
 
 
 def _address(array: np.ndarray | None) -> int | None:

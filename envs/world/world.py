@@ -36,7 +36,7 @@ import numpy as np
 
 from formation_gym.envs.world.analytic_backend import AnalyticBackend
 from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, VELOCITY, Backend
-from formation_gym.envs.world.bullet_loop import BulletLoop, Contact, LoopResult, contacts as loop_contacts
+from formation_gym.envs.world.bullet_loop import KIND_CODES, BulletLoop, Contact, LoopResult, collision_events
 from formation_gym.envs.world.kernel import Model, RotorParams, address, load_kernel
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
 from formation_gym.envs.world.rotation import yaw_to_quaternion
@@ -236,11 +236,11 @@ class World:
         commands = self.motors.check(rotor_speed_commands)
         if self._loop is not None:
             result = self._checked(self._loop.run(1, commands, self._noise(1) if self._turbulent else None), commands)
-            contacts = loop_contacts(result) if result.events else ()
+            contacts = result.events
         else:
             contacts = self._python_substeps(commands)
         self.time += self.dt
-        self.collisions = tuple(event for _, event in self._collision_events(contacts)) if contacts else ()
+        self.collisions = tuple(event for _, event in collision_events(contacts)) if contacts else ()
         self._publish()
         return self._states
 
@@ -279,7 +279,7 @@ class World:
             raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
         result = self._checked(self._loop.run(ticks, None, self._noise(ticks)), None)
         self.time += result.ticks * self.dt
-        seen = self._collision_events(loop_contacts(result)) if result.events else []
+        seen = collision_events(result.events) if result.events else []
         self.collisions = tuple(event for tick, event in seen if tick == result.ticks - 1)
         self._publish()
         return tuple(event for _, event in seen), result.ticks
@@ -318,25 +318,11 @@ class World:
             if self._moving_air:
                 kernel.fgw_air_velocity(self._model_ref, count, pointers["raw"], pointers["thrust"], pointers["wind"] if self._wind_on else None, air_p)
             contacts += [
-                Contact(0, vehicle, kind, other, float(speed_before[vehicle])) for vehicle, kind, other in self.backend.contacts()
+                (0, vehicle, KIND_CODES[kind], other, float(speed_before[vehicle]))
+                for vehicle, kind, other in self.backend.contacts()
             ]
         self._pack_rows()
         return contacts
-
-    @staticmethod
-    def _collision_events(contacts: tuple[Contact, ...] | list[Contact]) -> list[tuple[int, CollisionEvent]]:
-        """One (tick, event) per (tick, vehicle, kind, other) in a stable order, with the highest speed before a
-        substep in which it was seen."""
-        fastest: dict[tuple[int, int, str, int], float] = {}
-        kinds = {}
-        for contact in contacts:
-            key = (contact.tick, contact.vehicle, contact.kind.value, contact.other_index)
-            fastest[key] = max(fastest.get(key, 0.0), contact.speed_before)
-            kinds[contact.kind.value] = contact.kind
-        return [
-            (tick, CollisionEvent(vehicle, kinds[kind], other, fastest[(tick, vehicle, kind, other)]))
-            for tick, vehicle, kind, other in sorted(fastest)
-        ]
 
     def close(self) -> None:
         """Disconnect the backend. The world cannot be used afterwards."""

@@ -9,6 +9,7 @@ through :meth:`Task.prepare_controller` (e.g. to upload an on-board mission).
 from __future__ import annotations
 
 import abc
+import math
 import dataclasses
 
 import numpy as np
@@ -54,12 +55,12 @@ class Start:
 
 def tracking_reward(error_m: float, yaw_error_rad: float) -> float:
     """exp(-||e_p||) + 0.2 exp(-|e_psi|) - 0.2: 1 on target, about -0.2 far away (per agent step)."""
-    return float(np.exp(-error_m) + 0.2 * np.exp(-abs(yaw_error_rad)) - 0.2)
+    return math.exp(-error_m) + 0.2 * math.exp(-abs(yaw_error_rad)) - 0.2
 
 
 def wrap_angle(angle: float) -> float:
     """Angle wrapped to (-pi, pi], rad."""
-    return float((angle + np.pi) % (2 * np.pi) - np.pi)
+    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 class Task(abc.ABC):

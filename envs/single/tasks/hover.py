@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from formation_gym.envs.single.actions import Arena
@@ -30,7 +32,10 @@ class HoverTask(Task):
 
     def __init__(self, height: float = 2.2, yaw: float = 1.0) -> None:
         self.goal = np.array([0.0, 0.0, height])
+        self.goal.setflags(write=False)
+        self._goal = (0.0, 0.0, float(height))
         self.yaw = yaw
+        self._target = Target(position=self.goal, velocity=np.zeros(3), yaw=yaw)
         self._held_s = 0.0
         self._last_time_s = 0.0
 
@@ -46,22 +51,23 @@ class HoverTask(Task):
         return Start(position=np.zeros(3), yaw=0.0)
 
     def target(self, time_s: float, states: VehicleStates) -> Target:
-        return Target(position=self.goal, velocity=np.zeros(3), yaw=self.yaw)
+        return self._target
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> TaskStep:
-        error = float(np.linalg.norm(self.goal - states.position[0]))
+        position = states.position[0].tolist()
+        error = math.dist(self._goal, position)
         yaw_error = wrap_angle(self.yaw - _yaw(states.quaternion[0]))
-        holding = error < HOLD_RADIUS_M and abs(yaw_error) < HOLD_YAW_RAD and np.linalg.norm(states.velocity[0]) < HOLD_SPEED_M_S
+        holding = error < HOLD_RADIUS_M and abs(yaw_error) < HOLD_YAW_RAD and math.hypot(*states.velocity[0].tolist()) < HOLD_SPEED_M_S
         self._held_s = self._held_s + (time_s - self._last_time_s) if holding else 0.0
         self._last_time_s = time_s
-        progress = float(np.clip(states.position[0, 2] / self.goal[2], 0.0, 1.0))
+        progress = min(max(position[2] / self._goal[2], 0.0), 1.0)
         return TaskStep(tracking_reward(error, yaw_error), self._held_s >= HOLD_TIME_S, progress, error)
 
 
 def _yaw(quaternion: np.ndarray) -> float:
     """Heading of the body x axis projected on the world xy plane, rad."""
-    x, y, z, w = quaternion
-    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+    x, y, z, w = quaternion.tolist()
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 class HoverEnv(SingleUAVEnv):
