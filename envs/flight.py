@@ -25,6 +25,7 @@ from collections.abc import Iterable
 import numpy as np
 
 import ctypes
+import math
 
 from formation_gym.envs.energy import DEFAULT_ENERGY_MODEL, EnergyMeter, EnergyModelId, make_energy_model
 from formation_gym.envs.energy.kernel import function_address as energy_function
@@ -87,6 +88,7 @@ class FlightStack:
         )
         self.states: VehicleStates = self.world.states
         self.collisions: tuple[CollisionEvent, ...] = ()
+        self.run_min_separation_m = math.inf
         self.closed_loop_in_c = self.world.can_fly and self.estimator is None
         """Whether :meth:`run` flies in the world's C tick loop (pybullet, no sensor noise)."""
         if self.closed_loop_in_c:
@@ -127,16 +129,21 @@ class FlightStack:
 
     def run(self, ticks: int) -> tuple[CollisionEvent, ...]:
         """``ticks`` controller periods under the current commands; returns every collision seen
-        (:attr:`collisions` holds the last tick's)."""
+        (:attr:`collisions` holds the last tick's; :attr:`run_min_separation_m` the least distance
+        between two vehicle centres at the ends of the ticks, m)."""
         if self.closed_loop_in_c:
-            seen, flown = self.world.fly(ticks)
-            self.meter.count_ticks(flown)
+            flight = self.world.fly(ticks)
+            self.meter.count_ticks(flight.ticks)
             self.states, self.collisions = self.world.states, self.world.collisions
-            return seen
+            self.run_min_separation_m = flight.min_separation_m
+            return flight.collisions
         every: list[CollisionEvent] = []
+        least = math.inf
         for _ in range(ticks):
             self._python_tick()
             every.extend(self.collisions)
+            least = min(least, self.world.min_separation_m)
+        self.run_min_separation_m = least
         return tuple(every)
 
     def _python_tick(self) -> None:

@@ -38,7 +38,7 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from formation_gym.envs.flight import build_stack, ticks_per_agent_step
-from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode, least_separation, pairwise_distances
+from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode, pairwise_distances
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
 from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome, collision_info, is_collision, on_ground, outcome_of
 from formation_gym.envs.rendering import aim_gui_camera, camera_frame, framing
@@ -139,7 +139,6 @@ class FormationEnv(ParallelEnv):
         arena = task.arena()
         self._arena_low = np.asarray(arena.lower) - ARENA_MARGIN_M
         self._arena_high = np.asarray(arena.upper) + ARENA_MARGIN_M
-        self._pairs = np.triu_indices(count, k=1)
         self._diagonal = np.eye(count, dtype=bool)
         self._np_random: np.random.Generator | None = None
         self._time_s = 0.0
@@ -265,12 +264,8 @@ class FormationEnv(ParallelEnv):
 
     def _fly(self) -> tuple[tuple[CollisionEvent, ...], float]:
         """One agent step of controller ticks: the collisions seen and the least pairwise separation, m."""
-        seen: list[CollisionEvent] = []
-        positions = []
-        for _ in range(self.ticks_per_step):
-            positions.append(self.stack.tick().position)
-            seen.extend(self.stack.collisions)
-        return tuple(seen), least_separation(np.stack(positions), self._pairs)
+        seen = self.stack.run(self.ticks_per_step)
+        return seen, self.stack.run_min_separation_m
 
     def _observations(self, states: VehicleStates, distances: np.ndarray) -> dict[str, np.ndarray]:
         view = self._view

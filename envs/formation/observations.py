@@ -68,13 +68,6 @@ def pairwise_distances(position: np.ndarray) -> np.ndarray:
     return np.sqrt(np.einsum("ijk,ijk->ij", gaps, gaps))
 
 
-def least_separation(positions: np.ndarray, pairs: tuple[np.ndarray, np.ndarray]) -> float:
-    """Least centre distance over ticks, m: positions (T, N, 3) m, world ENU; ``pairs`` the (P,) index rows
-    of every vehicle pair (``np.triu_indices(N, k=1)``). One vectorised pass instead of one read per tick."""
-    gaps = positions[:, pairs[0]] - positions[:, pairs[1]]
-    return math.sqrt(float(np.min(np.einsum("tpk,tpk->tp", gaps, gaps))))
-
-
 @dataclasses.dataclass(frozen=True)
 class FormationLayout:
     """Sizes, bounds and assembly of the formation observation (module table).

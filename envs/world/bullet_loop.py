@@ -35,12 +35,14 @@ Contact = tuple[int, int, int, int, float]
 class LoopResult(NamedTuple):
     """What a run flew: ``ticks`` whole ticks; the flat index of a non-finite rotor command or -1; the vehicle
     whose observer (energy) input was not finite or -1; the contacts seen, as the C loop reports them
-    (:data:`Contact`; :func:`collision_events` turns them into events)."""
+    (:data:`Contact`; :func:`collision_events` turns them into events); the least distance between two
+    vehicle centres at the ends of the ticks flown, m (inf for one vehicle)."""
 
     ticks: int
     bad_command: int
     bad_observer: int
     events: list[Contact]
+    min_separation_m: float
 
 
 def collision_events(contacts: list[Contact]) -> list[tuple[int, CollisionEvent]]:

@@ -31,6 +31,7 @@ import ctypes
 import dataclasses
 import math
 from itertools import combinations
+from typing import NamedTuple
 
 import numpy as np
 
@@ -46,6 +47,15 @@ from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, Vehicl
 from formation_gym.envs.world.wind import WindField
 from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.vehicles import VehicleParams, load_vehicle
+
+class Flight(NamedTuple):
+    """What :meth:`World.fly` flew: every collision event, tick by tick; the ticks flown; the least distance
+    between two vehicle centres at the ends of those ticks, m (inf for one vehicle)."""
+
+    collisions: tuple[CollisionEvent, ...]
+    ticks: int
+    min_separation_m: float
+
 
 #: Controller period of the thesis autopilot, s (250 Hz).
 DEFAULT_DT = 0.004
@@ -265,12 +275,12 @@ class World:
         if observer is not None:
             self._loop.set_observer(*observer)
 
-    def fly(self, ticks: int) -> tuple[tuple[CollisionEvent, ...], int]:
+    def fly(self, ticks: int) -> Flight:
         """Fly ``ticks`` ticks under the attached controller (and observer) in one C call.
 
         Returns:
-            Every collision event seen, tick by tick, and the number of ticks flown (all of them unless the
-            observer reported a non-finite input, which raises). :attr:`collisions` holds the last tick's.
+            Every collision event seen, tick by tick, the ticks flown and the least separation over them.
+            :attr:`collisions` holds the last tick's events.
 
         Raises:
             NonFiniteInputError: The observer's input was not finite.
@@ -282,7 +292,7 @@ class World:
         seen = collision_events(result.events) if result.events else []
         self.collisions = tuple(event for tick, event in seen if tick == result.ticks - 1)
         self._publish()
-        return tuple(event for _, event in seen), result.ticks
+        return Flight(tuple(event for _, event in seen), result.ticks, result.min_separation_m)
 
     def _checked(self, result: LoopResult, commands: np.ndarray | None) -> LoopResult:
         if result.bad_command >= 0:

@@ -206,6 +206,21 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
 
 static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise);
 
+/* Least squared distance between two vehicle centres at the last read (inf for one vehicle), m^2. */
+static double least_squared_separation(const Loop *self) {
+    double least = INFINITY;
+    for (int i = 0; i < self->n; ++i) {
+        const double *a = self->raw + RAW_WIDTH * i;
+        for (int j = i + 1; j < self->n; ++j) {
+            const double *b = self->raw + RAW_WIDTH * j;
+            double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+            double squared = dx * dx + dy * dy + dz * dz;
+            least = squared < least ? squared : least;
+        }
+    }
+    return least;
+}
+
 static void pack(Loop *self) {
     fgw_pack_states(self->n, self->raw, self->speeds, self->thrusts, self->moving_air ? self->air : NULL, self->packed);
 }
@@ -229,7 +244,8 @@ static int get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_
     return 0;
 }
 
-/* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events).
+/* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events, least separation).
+ * The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle).
  * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick, or None to fly the
  * controller; noise: ticks * substeps * 3 unit normals for the wind filter, or None. */
 static PyObject *Loop_run(Loop *self, PyObject *const *args, Py_ssize_t nargs) {
@@ -273,6 +289,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
         return NULL;
     }
     int bad_command = -1, bad_observer = -1, tick = 0;
+    double least = INFINITY;
     for (; tick < ticks; ++tick) {
         const double *commands = given;
         if (commands == NULL) {
@@ -294,6 +311,8 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
             break;
         }
         pack(self);
+        double squared = least_squared_separation(self);
+        least = squared < least ? squared : least;
         if (self->observer != NULL) {
             bad_observer = self->observer(self->observer_context, self->packed);
             if (bad_observer >= 0) {
@@ -301,7 +320,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
             }
         }
     }
-    return Py_BuildValue("(iiiN)", tick, bad_command, bad_observer, events);
+    return Py_BuildValue("(iiiNd)", tick, bad_command, bad_observer, events, sqrt(least));
 }
 
 /* read(): the bodies' states into the raw rows, then the packed rows (after a reset). */
