@@ -60,8 +60,10 @@ class SwapTask(FormationTask):
         ring = self.radius_m * np.column_stack([np.cos(angles), np.sin(angles), np.zeros(self.num_agents)])
         self.starts = self.centre + ring
         self.goals = self.centre - ring
+        self._goal_velocity = np.zeros_like(self.goals)
         self._approach = Approach()
         self._initial_distance = np.ones(self.num_agents)
+        self._distance_of: tuple[VehicleStates | None, np.ndarray] = (None, self._initial_distance)
 
     def world_spec(self) -> WorldSpec:
         return WorldSpec()
@@ -84,18 +86,21 @@ class SwapTask(FormationTask):
         return self.link_loss & (time_s >= self.link_loss_time_s - 1e-9)
 
     def _distance(self, states: VehicleStates) -> np.ndarray:
-        return np.linalg.norm(self.goals - states.position, axis=1)
+        """(N,) distances to the goals, m (computed once per states: view and evaluate share them)."""
+        if states is not self._distance_of[0]:
+            self._distance_of = (states, np.linalg.norm(self.goals - states.position, axis=1))
+        return self._distance_of[1]
 
     def view(self, time_s: float, states: VehicleStates) -> TaskView:
         distance = self._distance(states)
-        arrived = np.full((self.num_agents, 1), float(np.mean(distance < self.acceptance_radius_m)))
-        return TaskView(self.goals, np.zeros_like(self.goals), arrived, {"distance_to_goal_m": distance})
+        arrived = np.full((self.num_agents, 1), np.count_nonzero(distance < self.acceptance_radius_m) / self.num_agents)
+        return TaskView(self.goals, self._goal_velocity, arrived, {"distance_to_goal_m": distance})
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> Verdict:
         distance = self._distance(states)
-        success = bool(np.all(distance < self.acceptance_radius_m))
+        success = bool((distance < self.acceptance_radius_m).all())
         reward = self._approach.step(distance) + (SUCCESS_BONUS if success else 0.0)
-        progress = float(np.mean(np.clip(1.0 - distance / self._initial_distance, 0.0, 1.0)))
+        progress = float(np.clip(1.0 - distance / self._initial_distance, 0.0, 1.0).sum()) / self.num_agents
         return Verdict(reward, success, 1.0 if success else progress)
 
     def describe(self) -> dict[str, object]:

@@ -128,7 +128,7 @@ class FormationLayout:
     def neighbour_features(self, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray) -> np.ndarray:
         """(N, 8 S) neighbour slots from positions (N, 3) m, velocities (N, 3) m/s, world ENU, and their distance matrix."""
         count = len(position)
-        rows = np.arange(count)[:, None]
+        rows = self._rows
         if self.mode is NeighbourMode.JOINT:
             chosen = self._others
             gap = distances[rows, chosen]
@@ -137,20 +137,26 @@ class FormationLayout:
             np.fill_diagonal(masked, np.inf)
             chosen = np.argsort(masked, axis=1, kind="stable")[:, : min(self.slots, count - 1)]
             gap = masked[rows, chosen]
-        present = np.isfinite(gap)
-        block = np.concatenate(
-            [
-                position[chosen] - position[:, None, :],
-                velocity[chosen] - velocity[:, None, :],
-                gap[..., None],
-                present[..., None].astype(float),
-            ],
-            axis=2,
-        )
-        block[~present] = [0.0] * 6 + [self.comm_range_m, 0.0]
-        slots = np.tile([0.0] * 6 + [self.comm_range_m, 0.0], (count, self.slots, 1))
-        slots[:, : block.shape[1]] = block
+        slots = np.empty((count, self.slots, SLOT_SIZE))
+        slots[:] = self._empty_slot
+        block = slots[:, : chosen.shape[1]]
+        np.subtract(position[chosen], position[:, None, :], out=block[..., 0:3])
+        np.subtract(velocity[chosen], velocity[:, None, :], out=block[..., 3:6])
+        block[..., 6] = gap
+        block[..., 7] = 1.0
+        if self.mode is NeighbourMode.RANGE:
+            absent = ~np.isfinite(gap)
+            block[absent] = self._empty_slot
         return slots.reshape(count, -1)
+
+    @functools.cached_property
+    def _rows(self) -> np.ndarray:
+        return np.arange(self.num_agents)[:, None]
+
+    @functools.cached_property
+    def _empty_slot(self) -> np.ndarray:
+        """An unused neighbour slot: no offset, no velocity, the range as distance, not present."""
+        return np.array([0.0] * 6 + [self.comm_range_m, 0.0])
 
     def build(
         self, own: np.ndarray, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray, features: np.ndarray
