@@ -5,8 +5,10 @@ Cases, each for N = 1, 4, 8 and 16 quads hovering 1 m apart in position hold
 
 * ``limit_<N>quad``: raw ``stepSimulation()`` plus the minimal per-quad calls
   (the reference of ``bench physics``, :class:`~formation_gym.envs.world.bench._RawClient`).
-* ``tick_<N>quad``: :meth:`FlightStack.tick` (firmware + world + energy), ticks/s;
-  ``ratio`` is ours / limit, ``real_time_factor`` is ticks/s times the tick length.
+* ``tick_<N>quad``: :meth:`FlightStack.run` of 10 ticks (one agent step at 25 Hz: firmware +
+  world + energy, in the C tick loop) with the position-hold command refreshed before each run
+  as an env does (else the failsafe lands the fleet after 5 s), ticks/s; ``ratio`` is ours / limit,
+  ``real_time_factor`` is ticks/s times the tick length.
 * ``firmware_step_<N>quad``, ``energy_update_<N>quad``, ``world_step_<N>quad``:
   each part of a tick alone, microseconds per call (lower is better); the world
   part runs at hover rotor speed after the other parts, as in ``bench physics``.
@@ -27,6 +29,9 @@ from formation_gym.vehicles import load_vehicle
 
 BENCH = "tick"
 FLEET_SIZES = (1, 4, 8, 16)
+
+#: Ticks per timed run: one agent step at the default 25 Hz.
+TICKS_PER_RUN = 10
 
 
 def _hovering_stack(count: int) -> FlightStack:
@@ -59,7 +64,12 @@ def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
     raw.close()
     stack = _hovering_stack(count)
     try:
-        ticks = rate_samples(_repeat(stack.tick, steps), count=steps, repeats=repeats)
+        def agent_step() -> None:
+            stack.controller.mark_fresh()
+            stack.run(TICKS_PER_RUN)
+
+        runs = steps // TICKS_PER_RUN
+        ticks = rate_samples(_repeat(agent_step, runs), count=runs * TICKS_PER_RUN, repeats=repeats)
         tick = BenchRecord(
             BENCH, f"tick_{count}quad", "ticks/s", ticks,
             extra={"real_time_factor": round(float(np.median(ticks)) * stack.dt, 2)},

@@ -7,7 +7,9 @@ Cases, each for 1, 4 and 8 quads:
   and ground: what any pybullet env can at best reach.
 * ``stepsim_<N>quad``: ``stepSimulation()`` alone.
 * ``world_<N>quad_effects_off`` / ``_effects_all``: :meth:`World.step` with
-  the rotors at hover speed; ``ratio`` is ours / limit.
+  the rotors at hover speed, one call per step; ``ratio`` is ours / limit.
+* ``world_<N>quad_effects_off_held10`` / ``_effects_all_held10``: the same with the commands held
+  over 10 steps per call (``World.step(commands, ticks=10)``, what an env at 25 Hz does), steps/s.
 * ``reset_<N>quad``: :meth:`World.reset`, against ``reset_by_reload_<N>quad``
   (removing and reloading the URDFs, what gym-pybullet-drones does).
 """
@@ -76,10 +78,14 @@ class _RawClient:
         pybullet.disconnect(self.client)
 
 
-def _world_steps(world: World, steps: int) -> None:
+#: Steps per call of the ``_held10`` cases.
+HELD_TICKS = 10
+
+
+def _world_steps(world: World, steps: int, ticks: int) -> None:
     command = np.full((world.num_vehicles, 4), world.vehicle.hover_rotor_speed)
-    for _ in range(steps):
-        world.step(command)
+    for _ in range(steps // ticks):
+        world.step(command, ticks)
 
 
 def fleet_records(vehicle: VehicleParams, count: int, steps: int, repeats: int) -> list[BenchRecord]:
@@ -94,8 +100,10 @@ def fleet_records(vehicle: VehicleParams, count: int, steps: int, repeats: int) 
     for label, effects in (("effects_off", frozenset()), ("effects_all", ALL_EFFECTS)):
         with World(vehicle, num_vehicles=count, spec=WorldSpec(effects=effects)) as world:
             world.reset(_start_positions(count), hover=True, seed=0)
-            samples = rate_samples(lambda: _world_steps(world, steps), count=steps, repeats=repeats)
-            records.append(BenchRecord(BENCH, f"world_{count}quad_{label}", "steps/s", samples).compared_to(limit))
+            for ticks, suffix in ((1, ""), (HELD_TICKS, f"_held{HELD_TICKS}")):
+                world.reset(_start_positions(count), hover=True, seed=0)
+                samples = rate_samples(lambda: _world_steps(world, steps, ticks), count=steps, repeats=repeats)
+                records.append(BenchRecord(BENCH, f"world_{count}quad_{label}{suffix}", "steps/s", samples).compared_to(limit))
             if label == "effects_off":
                 positions = _start_positions(count)
                 reset_samples = tuple(1e3 * s for s in time_repeats(lambda: world.reset(positions, hover=True), repeats=repeats))

@@ -236,20 +236,24 @@ class World:
         self._publish()
         return self._states
 
-    def step(self, rotor_speed_commands: np.ndarray) -> VehicleStates:
-        """Advance one tick with the rotor speed commands (N, 4) rad/s held over it.
+    def step(self, rotor_speed_commands: np.ndarray, ticks: int = 1) -> VehicleStates:
+        """Advance ``ticks`` ticks with the rotor speed commands (N, 4) rad/s held over them.
+
+        :attr:`collisions` then holds every collision event of those ticks.
 
         Raises:
             NonFiniteInputError: If a command is NaN or inf (nothing is advanced).
-            ConfigError: If the commands' shape is not (N, 4).
+            ConfigError: If the commands' shape is not (N, 4) or ``ticks`` is not a positive integer.
         """
         commands = self.motors.check(rotor_speed_commands)
+        if ticks != 1 and (isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1):
+            raise ConfigError("ticks", ticks, "must be an integer >= 1")
         if self._loop is not None:
-            result = self._checked(self._loop.run(1, commands, self._noise(1) if self._turbulent else None), commands)
+            result = self._checked(self._loop.run(ticks, commands, self._noise(ticks) if self._turbulent else None), commands)
             contacts = result.events
         else:
-            contacts = self._python_substeps(commands)
-        self.time += self.dt
+            contacts = [contact for tick in range(ticks) for contact in self._python_substeps(commands, tick)]
+        self.time += ticks * self.dt
         self.collisions = tuple(event for _, event in collision_events(contacts)) if contacts else ()
         self._publish()
         return self._states
@@ -306,8 +310,9 @@ class World:
         """The wind filter's unit normals for ``ticks`` ticks (None without turbulence)."""
         return self.wind.noise(ticks * self.substeps) if self._turbulent else None
 
-    def _python_substeps(self, commands: np.ndarray) -> list[Contact]:
-        """One tick on the analytic backend: the kernel's substep arithmetic around the NumPy integrator."""
+    def _python_substeps(self, commands: np.ndarray, tick: int) -> list[Contact]:
+        """Tick ``tick`` of a step on the analytic backend: the kernel's substep arithmetic around the NumPy
+        integrator."""
         pointers, kernel, count = self._pointers, self._kernel, self.num_vehicles
         commands_p, stride = address(commands), commands.strides[0] // 8
         air_p = pointers["air"] if self._moving_air else None
@@ -328,7 +333,7 @@ class World:
             if self._moving_air:
                 kernel.fgw_air_velocity(self._model_ref, count, pointers["raw"], pointers["thrust"], pointers["wind"] if self._wind_on else None, air_p)
             contacts += [
-                (0, vehicle, KIND_CODES[kind], other, float(speed_before[vehicle]))
+                (tick, vehicle, KIND_CODES[kind], other, float(speed_before[vehicle]))
                 for vehicle, kind, other in self.backend.contacts()
             ]
         self._pack_rows()
