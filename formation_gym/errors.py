@@ -34,6 +34,10 @@ class ConfigError(FormationGymError, ValueError):
         where = f" in {source}" if source else ""
         super().__init__(f"{field}={value!r}{where}: {reason}")
 
+    def __reduce__(self) -> tuple[type, tuple[Any, ...]]:
+        # Rebuilt from the constructor's arguments, so the error crosses process boundaries (pools, pickles).
+        return type(self), (self.field, self.value, self.reason, self.source)
+
 
 class VehicleFileError(ConfigError):
     """A vehicle parameter file is malformed or holds a bad value."""
@@ -87,6 +91,9 @@ class NonFiniteInputError(FormationGymError, ValueError):
         self.value = value
         super().__init__(f"{what} must be finite, got {value!r}")
 
+    def __reduce__(self) -> tuple[type, tuple[Any, ...]]:
+        return type(self), (self.what, self.value)
+
 
 class MissingDependencyError(FormationGymError, ImportError):
     """An optional dependency (a solver, an extra) is not installed.
@@ -100,6 +107,9 @@ class MissingDependencyError(FormationGymError, ImportError):
         self.package = package
         self.extra = extra
         super().__init__(f"{package} is not installed; install it with: pip install {extra}")
+
+    def __reduce__(self) -> tuple[type, tuple[Any, ...]]:
+        return type(self), (self.package, self.extra)
 
 
 class FirmwareError(FormationGymError):

@@ -39,7 +39,10 @@ def add_evaluate(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--backend", default=ExecutionBackend.PROCESS.value, choices=[item.value for item in ExecutionBackend],
                         help="process (default) or ray (needs: pip install ray)")
     parser.add_argument("--out", type=Path, default=None, help="result file (JSON lines; default <suite>.jsonl)")
-    parser.add_argument("--append", action="store_true", help="append to --out instead of overwriting it")
+    keep = parser.add_mutually_exclusive_group()
+    keep.add_argument("--append", action="store_true", help="keep the rows already in --out and add this run's after them")
+    keep.add_argument("--resume", action="store_true", help="keep the rows already in --out and fly only the jobs "
+                      "whose row (same row id) is not there yet, e.g. after a crash or a failed job")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

@@ -3,27 +3,82 @@
 Backends: ``process`` (a local ``concurrent.futures`` process pool, ``--workers``
 processes; 1 runs in this process) and ``ray`` (a Ray cluster, through Ray's
 public API: ``ray.init`` joins the cluster named by ``RAY_ADDRESS`` or starts a
-local one, one ``ray.remote`` task per run, ``ray.wait`` for progress). Rows are
-written in job order, whatever order they finish in, so a result file does not
-depend on the backend or the worker count.
+local one, one ``ray.remote`` task per run, ``ray.wait`` for progress).
+
+Each row reaches the result file as soon as its job finishes (:mod:`.journal`),
+and the file is rewritten in job order at the end, so the final file does not
+depend on the backend or the worker count. A job that raises, or whose worker
+process dies, becomes a :class:`JobFailure`: it is reported with its policy,
+case, seed and error, the other jobs go on, and the exit code is 1.
+``--resume`` flies only the jobs whose row id is not in the result file yet.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import multiprocessing
-from collections.abc import Callable, Sequence
+import sys
+import textwrap
+import traceback
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from formation_gym.leaderboards.arguments import ExecutionBackend
+from formation_gym.leaderboards.journal import ResultJournal, WriteMode
 from formation_gym.leaderboards.metrics import SCORER_VERSION
-from formation_gym.leaderboards.results import ResultRow, write_rows
+from formation_gym.leaderboards.results import ResultRow
 from formation_gym.leaderboards.runner import Job, run_job
 from formation_gym.leaderboards.suite import SeedSet, Suite, load_suite
 from tqdm import tqdm
 
 from formation_gym.errors import ConfigError, MissingDependencyError, SuiteFileError
+
+
+@dataclasses.dataclass(frozen=True)
+class JobFailure:
+    """A job that raised, or whose worker died, instead of returning its row.
+
+    Attributes:
+        job: The job.
+        error: ``"<exception type>: <message>"``.
+        traceback: The whole traceback as text (a worker's own frames included).
+    """
+
+    job: Job
+    error: str
+    traceback: str
+
+    @classmethod
+    def of(cls, job: Job, error: BaseException) -> JobFailure:
+        """The failure of ``job`` with ``error``."""
+        return cls(job, f"{type(error).__name__}: {error}", "".join(traceback.format_exception(error)))
+
+    @property
+    def summary(self) -> str:
+        """One line: which run failed, and why."""
+        job = self.job
+        return f"{job.policy} on case {job.case}, {job.seed_set.value} seed {job.seed} (row {job.row_id}): {self.error}"
+
+
+#: What a job gives: its row, or how it failed.
+Outcome = ResultRow | JobFailure
+
+
+@dataclasses.dataclass(frozen=True)
+class Evaluation:
+    """The outcomes of a list of jobs, in job order."""
+
+    outcomes: tuple[Outcome, ...]
+
+    @property
+    def rows(self) -> list[ResultRow]:
+        return [outcome for outcome in self.outcomes if isinstance(outcome, ResultRow)]
+
+    @property
+    def failures(self) -> list[JobFailure]:
+        return [outcome for outcome in self.outcomes if isinstance(outcome, JobFailure)]
 
 
 def check_versions(suite: Suite) -> None:
@@ -38,81 +93,140 @@ def check_versions(suite: Suite) -> None:
 
 def plan_jobs(suite: Suite, suite_label: str, policies: Sequence[str], *, seed_set: SeedSet,
               cases: Sequence[str] = (), seeds: Sequence[int] = ()) -> list[Job]:
-    """Every (policy, case, seed) job, in that nesting order; ``cases``/``seeds`` filter when given."""
+    """Every (policy, case, seed) job, in that nesting order; ``cases``/``seeds`` filter when given.
+
+    A job named twice (a policy, case or seed repeated) is planned once: it has one row id.
+    """
     chosen_cases = list(cases) or list(suite.cases)
     for case in chosen_cases:
         suite.case_kwargs(case)  # raises on an unknown case
     pairs = [(which, seed) for which, seed in suite.seeds(seed_set) if not seeds or seed in seeds]
     if not pairs:
         raise ConfigError("seed", list(seeds), f"no {seed_set.value} seed of suite {suite.name} matches")
-    return [
-        Job(suite_label, suite.content_hash, case, suite.task, suite.case_kwargs(case), policy, seed, which)
-        for policy in policies for case in chosen_cases for which, seed in pairs
-    ]
+    jobs: dict[str, Job] = {}
+    for policy in policies:
+        for case in chosen_cases:
+            for which, seed in pairs:
+                job = Job(suite_label, suite.content_hash, case, suite.case_task(case), suite.case_kwargs(case), policy, seed, which)
+                jobs.setdefault(job.row_id, job)
+    return list(jobs.values())
 
 
-def _run_processes(jobs: list[Job], workers: int, advance: Callable[[], None]) -> list[ResultRow]:
+def attempt(job: Job) -> Outcome:
+    """Fly ``job`` (in a worker): its row, or the exception it raised as a :class:`JobFailure`.
+
+    The exception is caught where it is raised and travels as text, so one that cannot be pickled
+    (or unpickled in this process) still reaches the report instead of breaking the pool.
+    """
+    try:
+        return run_job(job)
+    except Exception as error:  # noqa: BLE001 (any error of one job is that job's failure, reported by main)
+        return JobFailure.of(job, error)
+
+
+def _run_processes(jobs: list[Job], workers: int) -> Iterator[tuple[int, Outcome]]:
     if workers == 1:
-        rows = []
-        for job in jobs:
-            rows.append(run_job(job))
-            advance()
-        return rows
-    results: list[ResultRow | None] = [None] * len(jobs)
+        yield from enumerate(map(attempt, jobs))
+        return
     # spawn: each worker starts clean (no pybullet client or solver state inherited from this process).
+    # A worker that dies breaks the pool: every job not finished by then fails with BrokenProcessPool.
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = {pool.submit(run_job, job): index for index, job in enumerate(jobs)}
+        futures = {pool.submit(attempt, job): index for index, job in enumerate(jobs)}
         for future in as_completed(futures):
-            results[futures[future]] = future.result()
-            advance()
-    return [row for row in results if row is not None]
+            index = futures[future]
+            # Read, not re-raised: a broken pool gives every future the same exception object,
+            # whose traceback would grow with each raise.
+            died = future.exception()
+            yield index, future.result() if died is None else JobFailure.of(jobs[index], died)
 
 
-def _run_ray(jobs: list[Job], workers: int, advance: Callable[[], None]) -> list[ResultRow]:
+def _run_ray(jobs: list[Job], workers: int) -> Iterator[tuple[int, Outcome]]:
     try:
         import ray
     except ImportError:
         raise MissingDependencyError("ray", "ray") from None
     ray.init(ignore_reinit_error=True)
-    remote = ray.remote(num_cpus=1)(run_job)
+    remote = ray.remote(num_cpus=1)(attempt)
     references = [remote.remote(job) for job in jobs]
     index = {reference: position for position, reference in enumerate(references)}
-    results: list[ResultRow | None] = [None] * len(jobs)
     pending = list(references)
     while pending:
         finished, pending = ray.wait(pending, num_returns=1)
         for reference in finished:
-            results[index[reference]] = ray.get(reference)
-            advance()
-    return [row for row in results if row is not None]
+            try:
+                outcome = ray.get(reference)
+            except Exception as died:  # noqa: BLE001 (the worker died: ray.exceptions.WorkerCrashedError and kin)
+                outcome = JobFailure.of(jobs[index[reference]], died)
+            yield index[reference], outcome
 
 
-BACKENDS: dict[ExecutionBackend, Callable[[list[Job], int, Callable[[], None]], list[ResultRow]]] = {
+#: A backend flies jobs on so many workers and yields (job index, outcome) as each job finishes.
+Backend = Callable[[list[Job], int], Iterator[tuple[int, Outcome]]]
+BACKENDS: dict[ExecutionBackend, Backend] = {
     ExecutionBackend.PROCESS: _run_processes,
     ExecutionBackend.RAY: _run_ray,
 }
 
 
 def run_jobs(jobs: list[Job], *, workers: int = 1, backend: ExecutionBackend = ExecutionBackend.PROCESS,
-             progress: bool = True) -> list[ResultRow]:
-    """Fly ``jobs`` on ``backend`` with a tqdm progress bar; rows in job order."""
+             progress: bool = True, on_row: Callable[[ResultRow], None] | None = None) -> Evaluation:
+    """Fly ``jobs`` on ``backend`` with a tqdm progress bar (failures counted on it).
+
+    ``on_row`` gets each row as soon as its job finishes; the outcomes returned are in job order.
+    """
     if workers < 1:
         raise ConfigError("workers", workers, "must be at least 1")
+    outcomes: list[Outcome | None] = [None] * len(jobs)
+    failed = 0
     with tqdm(total=len(jobs), desc="runs", unit="run", disable=not progress) as bar:
-        return BACKENDS[backend](jobs, workers, lambda: bar.update(1))
+        for index, outcome in BACKENDS[backend](jobs, workers):
+            outcomes[index] = outcome
+            if isinstance(outcome, JobFailure):
+                failed += 1
+                bar.set_postfix(failed=failed)
+            elif on_row is not None:
+                on_row(outcome)
+            bar.update(1)
+    return Evaluation(tuple(outcome for outcome in outcomes if outcome is not None))
+
+
+def write_mode(args: argparse.Namespace) -> WriteMode:
+    """What ``--append`` / ``--resume`` ask for the rows already in ``--out``."""
+    return WriteMode.RESUME if args.resume else WriteMode.APPEND if args.append else WriteMode.OVERWRITE
+
+
+def report_failure(failure: JobFailure) -> None:
+    """The failure, its traceback and the command that flies its job alone, on stderr."""
+    print(f"FAILED {failure.summary}\n{textwrap.indent(failure.traceback, '    ')}"
+          f"    fly it alone: {failure.job.command}", file=sys.stderr)
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run the verb; prints the result file and one line per run."""
+    """Run the verb; prints one line per row flown, each failure, and the result file. Exit code 1 if a job failed."""
     suite = load_suite(args.suite)
     check_versions(suite)
     policies = list(args.policies) or list(suite.entries)
     jobs = plan_jobs(suite, args.suite, policies, seed_set=SeedSet(args.seeds), cases=args.case, seeds=args.seed)
-    rows = run_jobs(jobs, workers=args.workers, backend=ExecutionBackend(args.backend), progress=not args.no_progress)
-    out = write_rows(args.out or Path(f"{suite.name}.jsonl"), rows, append=args.append)
-    for row in rows:
+    out = args.out or Path(f"{suite.name}.jsonl")
+    journal = ResultJournal(out, [job.row_id for job in jobs], write_mode(args))
+    todo = [job for job in jobs if journal.missing(job.row_id)]
+    if journal.resumed:
+        print(f"resuming {out}: {journal.resumed} of {len(jobs)} jobs have their row already, {len(todo)} to fly")
+    try:
+        evaluation = run_jobs(todo, workers=args.workers, backend=ExecutionBackend(args.backend),
+                              progress=not args.no_progress, on_row=journal.add)
+    finally:
+        journal.finish()
+    for row in evaluation.rows:
         metrics = row.metrics
         print(f"{row.row_id} {row.policy} {row.case} seed {row.seed}: {metrics.outcome}, {metrics.energy_wh:.4f} Wh "
               f"({metrics.energy_model}), {metrics.mean_power_w:.2f} W mean, {metrics.collisions} collisions")
-    print(f"wrote {len(rows)} rows to {out}")
+    for failure in evaluation.failures:
+        report_failure(failure)
+    print(f"wrote {len(journal.rows)} rows of {len(jobs)} jobs to {out} ({len(evaluation.rows)} flown now, "
+          f"{journal.resumed} resumed, {len(journal.kept)} other rows kept)")
+    if evaluation.failures:
+        print(f"{len(evaluation.failures)} of {len(todo)} jobs failed (above) and have no row; the same command with "
+              f"--resume (in place of --append) flies only the jobs without a row", file=sys.stderr)
+        return 1
     return 0

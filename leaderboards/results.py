@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -97,11 +98,19 @@ def row_id(suite_hash: str, case: str, policy: str, seed: int) -> str:
 
 
 def write_rows(path: Path, rows: Iterable[ResultRow], *, append: bool = False) -> Path:
-    """Write rows as JSON lines (appending where asked); returns ``path``."""
+    """Write rows as JSON lines; returns ``path``.
+
+    Appending adds the lines at the end of the file. Otherwise the rows go to a temporary file
+    beside ``path`` that then replaces it (``os.replace``), so ``path`` holds either its old rows
+    or all the new ones, never a part.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("a" if append else "w") as handle:
+    target = path if append else path.with_name(f".{path.name}.partial")
+    with target.open("a" if append else "w") as handle:
         for row in rows:
             handle.write(row.to_json() + "\n")
+    if not append:
+        os.replace(target, path)
     return path
 
 

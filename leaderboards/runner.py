@@ -57,6 +57,11 @@ class Job:
         return cls(row.suite, row.suite_hash, row.case, row.task, row.env_kwargs, row.policy, row.seed, row.seed_set)
 
     @property
+    def row_id(self) -> str:
+        """The id of the row this job gives (see :attr:`ResultRow.row_id`)."""
+        return row_id(self.suite_hash, self.case, self.policy, self.seed)
+
+    @property
     def command(self) -> str:
         """The command that flies this job alone."""
         return shlex.join(["formation-gym", "evaluate", self.policy, "--suite", self.suite, "--case", self.case,
@@ -189,7 +194,7 @@ def run_job(job: Job) -> ResultRow:
     finally:
         env.close()
     return ResultRow(
-        row_id=row_id(job.suite_hash, job.case, job.policy, job.seed), scorer_version=SCORER_VERSION,
+        row_id=job.row_id, scorer_version=SCORER_VERSION,
         suite=job.suite, suite_hash=job.suite_hash, case=job.case, task=job.task, env_kwargs=job.env_kwargs,
         task_hash=sha256_json(description), controller_abi=ABI_VERSION, energy_model=description["energy"]["model"],
         policy=job.policy, baseline=spec.name, seed=job.seed, seed_set=job.seed_set, metrics=metrics,

@@ -19,6 +19,10 @@ has, and the policies flown for the committed leaderboard (``entries``)::
     seeds: {public: [0], held_out: 4}
     entries: [min_snap?max_acceleration=1]
 
+A case may fly another task than the suite's: its mapping then holds a ``task``
+key of the same form (``pillar: {task: {formation: formation_obstacles_v0}}``),
+which is not passed to the env.
+
 Held-out seeds are not written in the file: seed i is the first 4 bytes of
 SHA-256("<suite content hash>/held-out/<i>"). The rule is public, so anyone
 can compute them; "held out" in an open repository only means that the
@@ -41,6 +45,9 @@ from formation_gym.errors import SuiteFileError
 
 #: Where the shipped suites live.
 SUITES_DIR = Path(__file__).parent / "suites"
+
+#: The key of a case's mapping that names the case's own task (not an env kwarg).
+CASE_TASK_KEY = "task"
 
 _KEYS = ("name", "description", "task", "env_kwargs", "vehicle", "controller_abi", "scorer_version", "reference",
          "cases", "seeds", "entries")
@@ -111,11 +118,20 @@ class Suite:
         held_out = tuple((SeedSet.HELD_OUT, seed) for seed in self.held_out_seeds())
         return {SeedSet.PUBLIC: public, SeedSet.HELD_OUT: held_out, SeedSet.ALL: public + held_out}[which]
 
-    def case_kwargs(self, case: str) -> dict[str, Any]:
-        """The env keyword arguments of one case: shared kwargs, the case's, and the vehicle."""
+    def _case(self, case: str) -> dict[str, Any]:
         if case not in self.cases:
             raise SuiteFileError("case", case, f"suite {self.name} has cases {sorted(self.cases)}", self.source)
-        return {**self.env_kwargs, **self.cases[case], "vehicle": self.vehicle}
+        return self.cases[case]
+
+    def case_task(self, case: str) -> TaskRef:
+        """The task one case flies: its own ``task`` key, else the suite's."""
+        own = self._case(case).get(CASE_TASK_KEY)
+        return self.task if own is None else parse_task(own, f"cases.{case}.{CASE_TASK_KEY}", self.source)
+
+    def case_kwargs(self, case: str) -> dict[str, Any]:
+        """The env keyword arguments of one case: shared kwargs, the case's (``task`` left out), and the vehicle."""
+        own = {key: value for key, value in self._case(case).items() if key != CASE_TASK_KEY}
+        return {**self.env_kwargs, **own, "vehicle": self.vehicle}
 
 
 def sha256_json(data: Any) -> str:
@@ -130,6 +146,14 @@ def _require(data: dict[str, Any], key: str, kind: type | tuple[type, ...], sour
     return value
 
 
+def parse_task(value: Any, field: str, source: str = "") -> TaskRef:
+    """A :class:`TaskRef` from ``{gym: <env id>}`` or ``{formation: <module>}``."""
+    if not isinstance(value, dict) or len(value) != 1 or next(iter(value)) not in {kind.value for kind in TaskKind}:
+        raise SuiteFileError(field, value, "must be {gym: <env id>} or {formation: <module>}", source)
+    (kind, name), = value.items()
+    return TaskRef(TaskKind(kind), str(name))
+
+
 def parse_suite(data: Any, source: str = "") -> Suite:
     """A :class:`Suite` from a parsed YAML mapping; unknown or missing keys raise :class:`SuiteFileError`."""
     if not isinstance(data, dict):
@@ -138,13 +162,13 @@ def parse_suite(data: Any, source: str = "") -> Suite:
     if missing or unknown:
         raise SuiteFileError(", ".join(sorted(missing | unknown)), None,
                              f"missing keys {sorted(missing)}, unknown keys {sorted(unknown)}; a suite has exactly {list(_KEYS)}", source)
-    task = _require(data, "task", dict, source)
-    if len(task) != 1 or next(iter(task)) not in {kind.value for kind in TaskKind}:
-        raise SuiteFileError("task", task, "must be {gym: <env id>} or {formation: <module>}", source)
-    (kind, name), = task.items()
+    task = parse_task(data["task"], "task", source)
     cases = _require(data, "cases", dict, source)
     if not cases or not all(isinstance(kwargs, dict) for kwargs in cases.values()):
         raise SuiteFileError("cases", cases, "must map each case name to a mapping of env kwargs", source)
+    for case, kwargs in cases.items():
+        if CASE_TASK_KEY in kwargs:
+            parse_task(kwargs[CASE_TASK_KEY], f"cases.{case}.{CASE_TASK_KEY}", source)
     seeds = _require(data, "seeds", dict, source)
     if set(seeds) != {"public", "held_out"}:
         raise SuiteFileError("seeds", seeds, "must be {public: [int, ...], held_out: <count>}", source)
@@ -158,7 +182,7 @@ def parse_suite(data: Any, source: str = "") -> Suite:
     return Suite(
         name=_require(data, "name", str, source),
         description=_require(data, "description", str, source),
-        task=TaskRef(TaskKind(kind), str(name)),
+        task=task,
         env_kwargs=_require(data, "env_kwargs", dict, source),
         vehicle=_require(data, "vehicle", str, source),
         controller_abi=_require(data, "controller_abi", int, source),

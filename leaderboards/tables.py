@@ -1,8 +1,8 @@
 """Leaderboard tables from result rows: one :class:`Table` model, rendered to Markdown here and to HTML in html.py.
 
 Per suite: the ranking (see :mod:`.aggregate` for the rule) and the policy x
-case grid (mean power W / energy Wh of each run, '-' with the outcome where
-the run did not succeed). For the thesis suites, the comparison with the
+case grid (mean power W / energy Wh over the completed seeds, '-' with the
+outcome where none completed). For the thesis suites, the comparison with the
 thesis's printed figures and claims (:mod:`.thesis`).
 """
 
@@ -88,23 +88,32 @@ def ranking_table(suite: Suite, rows: Sequence[ResultRow]) -> Table:
 
 
 def grid_table(suite: Suite, rows: Sequence[ResultRow]) -> Table:
-    """Policy x case: ``mean power W / energy Wh`` per run (seed-averaged), or '-' with the outcome."""
+    """Policy x case: ``mean power W / energy Wh`` (mean over the completed seeds), or '-' with the outcome.
+
+    A cell where only some seeds completed adds ``(k/n; <other outcomes>)``.
+    """
     cases = list(suite.cases)
     lines = []
+    partial = False
     for policy, runs in by_policy(rows).items():
         cells = []
         for case in cases:
             flown = [run.metrics for run in runs if run.case == case]
             done = [m for m in flown if m.success]
+            failed = ", ".join(sorted({m.outcome for m in flown if not m.success}))
             if not flown:
                 cells.append("")
-            elif len(done) < len(flown):
-                cells.append("- (" + ", ".join(sorted({m.outcome for m in flown if not m.success})) + ")")
+            elif not done:
+                cells.append(f"- ({failed})")
             else:
-                cells.append(f"{statistics.fmean(m.mean_power_w for m in done):.2f} W / {statistics.fmean(m.energy_wh for m in done):.4f} Wh")
+                cell = f"{statistics.fmean(m.mean_power_w for m in done):.2f} W / {statistics.fmean(m.energy_wh for m in done):.4f} Wh"
+                partial |= len(done) < len(flown)
+                cells.append(cell if len(done) == len(flown) else f"{cell} ({len(done)}/{len(flown)}; {failed})")
         lines.append((f"`{policy}`", *cells))
-    return Table(f"{suite.name}: mean power / energy per case", ("policy", *cases), tuple(lines),
-                 "'-': not completed, with the outcome.")
+    note = "'-': not completed, with the outcome."
+    if partial:
+        note += " (k/n; outcome): k of the n seeds completed, the figures are their mean."
+    return Table(f"{suite.name}: mean power / energy per case", ("policy", *cases), tuple(lines), note)
 
 
 def table_6_1_comparison(rows: Sequence[ResultRow]) -> Table:

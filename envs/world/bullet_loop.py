@@ -122,6 +122,7 @@ class BulletLoop:
         self._loop.read()
 
     def run(self, ticks: int, commands: np.ndarray | None, noise: np.ndarray | None) -> LoopResult:
-        """Fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64), or under the
-        controller when ``None``; ``noise`` holds the wind filter's ticks * substeps * 3 unit normals."""
+        """Fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64; the hooks stay idle),
+        or the closed loop (controller and observer) when ``None``; ``noise`` holds the wind filter's
+        ticks * substeps * 3 unit normals."""
         return LoopResult._make(self._loop.run(ticks, commands, noise))

@@ -1,9 +1,10 @@
-"""evaluate: real baselines flown through the runner, the CLI, the process pool and the Ray guard."""
+"""evaluate: real baselines flown through the runner, the CLI, the process pool and the Ray guard; failed jobs and --resume."""
 
 from __future__ import annotations
 
 import dataclasses
 import importlib.util
+import textwrap
 from pathlib import Path
 
 import pytest
@@ -55,19 +56,110 @@ def test_a_formation_swap_scores_the_vehicle_collision_and_separation(tmp_path: 
     path.write_text(SWAP_SUITE)
     suite = load_suite(path)
     jobs = plan_jobs(suite, str(path), ["straight_line"], seed_set=SeedSet.PUBLIC)
-    (serial,) = run_jobs(jobs, progress=False)
+    (serial,) = run_jobs(jobs, progress=False).rows
     assert serial.metrics.collisions_by_kind == {"vehicle": 1}  # reported by both vehicles, counted once
     assert serial.metrics.min_separation_m is not None and serial.metrics.min_separation_m < 1.0
     assert serial.metrics.mean_power_w > 300  # fleet of two, about 2 x 177 W
 
 
+def test_the_formations_suite_flies_each_case_on_its_own_task(tmp_path: Path) -> None:
+    out = tmp_path / "formations.jsonl"
+    assert cli(["evaluate", "straight_line", "--suite", "formations", "--case", "swap_2", "--case", "pillar_2",
+                "--seed", "1", "--out", str(out), "--no-progress"]) == 0
+    swap, pillar = read_rows(out)
+    assert (swap.task.name, pillar.task.name) == ("formation_swap_v0", "formation_obstacles_v0")
+    assert swap.metrics.collisions_by_kind == {"vehicle": 1} and pillar.metrics.collisions_by_kind == {"obstacle": 1}
+    assert "task" not in pillar.env_kwargs and pillar.env_kwargs["start_jitter_m"] == 0.25
+
+
 def test_process_pool_gives_the_serial_rows_in_job_order() -> None:
     suite = load_suite("thesis_chapter_7")
     jobs = plan_jobs(suite, "thesis_chapter_7", ["straight_line", "straight_line?max_acceleration=2"], seed_set=SeedSet.PUBLIC)
-    serial = run_jobs(jobs, progress=False)
-    pooled = run_jobs(jobs, workers=2, progress=False)
+    serial = run_jobs(jobs, progress=False).rows
+    pooled = run_jobs(jobs, workers=2, progress=False).rows
     assert [row.policy for row in pooled] == ["straight_line", "straight_line?max_acceleration=2"]
     assert [deterministic(row) for row in pooled] == [deterministic(row) for row in serial]
+
+
+#: A Gymnasium env module for a suite written by a test: the thesis box field, or (``die_after_rows_in``) a
+#: worker that waits until that result file holds a row and then kills its own process (SIGKILL).
+KILLER_MODULE = """
+import os, signal, time
+from pathlib import Path
+import gymnasium as gym
+
+def make(die_after_rows_in=None, **kwargs):
+    if die_after_rows_in is not None:
+        deadline = time.monotonic() + 60
+        while not Path(die_after_rows_in).read_text().strip() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGKILL)
+    return gym.make("formation_gym/Obstacles-v0", disable_env_checker=True, **kwargs)
+
+gym.register(id="Killer-v0", entry_point=make)
+"""
+
+
+def test_a_failing_job_is_reported_the_others_kept_and_resume_flies_only_the_missing(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "ch7.jsonl"
+    common = ["--suite", "thesis_chapter_7", "--out", str(out), "--no-progress"]
+    # In a pool worker: the error (a ConfigError, which does not unpickle) must come back as text, not break the pool.
+    assert cli(["evaluate", "straight_line", "no_such_baseline", *common, "--workers", "2"]) == 1
+    err = capsys.readouterr().err
+    assert "FAILED no_such_baseline on case thesis, public seed 0" in err and "UnknownBaselineError" in err
+    assert "fly it alone: formation-gym evaluate no_such_baseline --suite thesis_chapter_7 --case thesis" in err
+    assert "1 of 2 jobs failed" in err
+    (flown,) = read_rows(out)
+    assert flown.policy == "straight_line"
+
+    assert cli(["evaluate", "straight_line?max_acceleration=2", "straight_line", *common, "--resume"]) == 0
+    assert "1 of 2 jobs have their row already, 1 to fly" in capsys.readouterr().out
+    rows = read_rows(out)
+    assert [row.policy for row in rows] == ["straight_line?max_acceleration=2", "straight_line"]  # job order
+    assert rows[1] == flown  # reused, not flown again: its wall-clock timings are the same
+
+
+def test_a_killed_worker_loses_only_the_unfinished_jobs(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "killer_env.py").write_text(KILLER_MODULE)
+    monkeypatch.syspath_prepend(str(tmp_path))  # spawned workers inherit sys.path
+    out = tmp_path / "killed.jsonl"
+    suite = tmp_path / "killed.yaml"
+    suite.write_text(textwrap.dedent(f"""\
+        name: killed
+        description: the second case kills its worker once the first row is on disk
+        task: {{gym: "killer_env:Killer-v0"}}
+        env_kwargs: {{action_type: trajectory, field: thesis}}
+        vehicle: thesis_f450
+        controller_abi: 1
+        scorer_version: 1
+        reference: straight_line
+        cases:
+          fine: {{}}
+          killed: {{die_after_rows_in: "{out}"}}
+        seeds: {{public: [0], held_out: 0}}
+        entries: [straight_line, "straight_line?max_acceleration=2"]
+        """))
+    common = ["--suite", str(suite), "--out", str(out), "--no-progress"]
+    assert cli(["evaluate", *common, "--workers", "2"]) == 1
+    err = capsys.readouterr().err
+    failed = [line for line in err.splitlines() if line.startswith("FAILED")]
+    assert sum("on case killed" in line and "BrokenProcessPool" in line for line in failed) == 2
+    rows = read_rows(out)  # a valid file, in job order, holding the rows finished before the kill
+    assert rows and [row.case for row in rows] == ["fine"] * len(rows) and len(rows) + len(failed) == 4
+    assert [row.policy for row in rows] == sorted(row.policy for row in rows)
+
+    assert cli(["evaluate", *common, "--case", "fine", "--resume"]) == 0
+    again = read_rows(out)
+    assert [(row.policy, row.case) for row in again] == [("straight_line", "fine"), ("straight_line?max_acceleration=2", "fine")]
+    assert again[:len(rows)] == rows
+
+
+def test_a_job_named_twice_is_planned_once() -> None:
+    suite = load_suite("thesis_chapter_7")
+    jobs = plan_jobs(suite, "x", ["straight_line", "straight_line"], seed_set=SeedSet.PUBLIC, cases=["thesis", "thesis"])
+    assert len(jobs) == 1 and jobs[0].row_id == jobs[0].row_id
 
 
 def test_seed_sets_and_filters_select_jobs() -> None:

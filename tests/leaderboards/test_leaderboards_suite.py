@@ -8,14 +8,22 @@ import pytest
 import yaml
 from formation_gym.firmware.abi import ABI_VERSION
 from formation_gym.leaderboards.metrics import SCORER_VERSION
-from formation_gym.leaderboards.suite import SUITES_DIR, SeedSet, load_suite, parse_suite, shipped_suites
+from formation_gym.leaderboards.suite import (
+    SUITES_DIR,
+    SeedSet,
+    TaskKind,
+    TaskRef,
+    load_suite,
+    parse_suite,
+    shipped_suites,
+)
 
 from formation_gym.errors import SuiteFileError
 
 
 def test_shipped_suites_match_this_build() -> None:
     suites = shipped_suites()
-    assert {suite.name for suite in suites} >= {"thesis_table_6_1", "thesis_chapter_7"}
+    assert {suite.name for suite in suites} >= {"thesis_table_6_1", "thesis_chapter_7", "formations"}
     for suite in suites:
         assert suite.controller_abi == ABI_VERSION and suite.scorer_version == SCORER_VERSION
         assert suite.reference in suite.entries
@@ -51,3 +59,17 @@ def test_malformed_suites_name_the_field() -> None:
         parse_suite(data).case_kwargs("nowhere")
     with pytest.raises(SuiteFileError, match="suite"):
         load_suite("no_such_suite")
+
+
+def test_a_case_may_fly_its_own_task() -> None:
+    suite = load_suite("formations")
+    swap, obstacles = TaskRef(TaskKind.FORMATION, "formation_swap_v0"), TaskRef(TaskKind.FORMATION, "formation_obstacles_v0")
+    assert [suite.case_task(case) for case in suite.cases] == [swap, swap, obstacles, obstacles]
+    assert suite.case_kwargs("pillar_4") == {"action_type": "trajectory", "start_jitter_m": 0.25, "num_agents": 4,
+                                             "vehicle": "thesis_f450"}
+    assert len(suite.held_out_seeds()) == 3
+    data = yaml.safe_load((SUITES_DIR / "formations.yaml").read_text())
+    moved = {**data, "cases": {**data["cases"], "pillar_2": {"task": {"formation": "formation_keep_v0"}, "num_agents": 2}}}
+    assert parse_suite(moved).content_hash != suite.content_hash  # the case's task is hashed with the case
+    with pytest.raises(SuiteFileError, match="cases.pillar_2.task"):
+        parse_suite({**data, "cases": {"pillar_2": {"task": {"docker": "x"}}}})

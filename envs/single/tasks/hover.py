@@ -58,10 +58,17 @@ class HoverTask(Task):
         error = math.dist(self._goal, position)
         yaw_error = wrap_angle(self.yaw - _yaw(states.quaternion[0]))
         holding = error < HOLD_RADIUS_M and abs(yaw_error) < HOLD_YAW_RAD and math.hypot(*states.velocity[0].tolist()) < HOLD_SPEED_M_S
-        self._held_s = self._held_s + (time_s - self._last_time_s) if holding else 0.0
+        step_s = time_s - self._last_time_s
+        self._held_s = self._held_s + step_s if holding else 0.0
         self._last_time_s = time_s
         progress = min(max(position[2] / self._goal[2], 0.0), 1.0)
-        return TaskStep(tracking_reward(error, yaw_error), self._held_s >= HOLD_TIME_S, progress, error)
+        success = self._held_s >= HOLD_TIME_S
+        reward = tracking_reward(error, yaw_error)
+        if success:
+            # The episode ends here: pay what the remaining steps could earn at best (1 each), so that
+            # succeeding never returns less than hovering near the target until the time limit.
+            reward += max(self.time_limit_s - time_s, 0.0) / step_s
+        return TaskStep(reward, success, progress, error)
 
 
 def _yaw(quaternion: np.ndarray) -> float:
@@ -86,7 +93,9 @@ class HoverEnv(SingleUAVEnv):
     ``Box((32,), float32)`` (layout in ``formation_gym.envs.single.observations``); target = (0, 0, 2.2).
 
     ## Reward
-    exp(-||p - p*||) + 0.2 exp(-|psi - psi*|) - 0.2 per step.
+    exp(-||p - p*||) + 0.2 exp(-|psi - psi*|) - 0.2 per step (at most 1); on success, plus the number
+    of steps left before the time limit (the most they could earn), so that ending the episode by
+    succeeding always pays at least as much as hovering on without meeting the hold condition.
 
     ## Start, termination, truncation
     Starts at rest on the ground at the origin, yaw 0, armed. Terminates on success (within 0.1 m

@@ -246,8 +246,9 @@ static int get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_
 
 /* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events, least separation).
  * The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle).
- * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick, or None to fly the
- * controller; noise: ticks * substeps * 3 unit normals for the wind filter, or None. */
+ * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick (the hooks stay idle), or
+ * None to fly the closed loop (controller before and observer after each tick); noise: ticks * substeps * 3
+ * unit normals for the wind filter, or None. */
 static PyObject *Loop_run(Loop *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 3) {
         PyErr_SetString(PyExc_TypeError, "run(ticks, commands, noise)");
@@ -313,7 +314,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
         pack(self);
         double squared = least_squared_separation(self);
         least = squared < least ? squared : least;
-        if (self->observer != NULL) {
+        if (given == NULL && self->observer != NULL) {
             bad_observer = self->observer(self->observer_context, self->packed);
             if (bad_observer >= 0) {
                 break;

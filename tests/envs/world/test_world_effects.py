@@ -34,19 +34,6 @@ def ground_effect_factor(rotor_height: np.ndarray, rotor_radius: float) -> np.nd
     return 1.0 / (1.0 - ratio * ratio)
 
 
-def rotor_drag(airspeed_body: np.ndarray, rotor_speeds: np.ndarray, coefficient: float) -> np.ndarray:
-    """Blade-flapping (induced) drag, -k_d (sum_i w_i) v_xy in the rotor plane, (N, 3) N in body FLU.
-
-    Args:
-        airspeed_body: (N, 3) body-frame airspeed, m/s.
-        rotor_speeds: (N, 4) rad/s.
-        coefficient: k_d, N/(m/s)/(rad/s) per rotor.
-    """
-    force = np.zeros_like(airspeed_body)
-    force[:, :2] = -coefficient * rotor_speeds.sum(axis=1, keepdims=True) * airspeed_body[:, :2]
-    return force
-
-
 def downwash_velocity(
     positions: np.ndarray, total_thrust: np.ndarray, disk_area_total: float, air_density: float
 ) -> np.ndarray:
@@ -111,8 +98,6 @@ def test_rotor_drag_is_linear_in_rotor_speed_and_airspeed():
     frame = world.vehicle.airframe
     expected = frame.rotor_drag_coefficient * 4 * world.vehicle.hover_rotor_speed * 5.0 / frame.mass
     assert states.velocity[0, 0] / states.time == pytest.approx(expected, rel=0.02)
-    force = rotor_drag(np.array([[1.0, -2.0, 3.0]]), np.full((1, 4), 100.0), 1e-4)
-    np.testing.assert_allclose(force, [[-0.04, 0.08, 0.0]])
 
 
 def test_ground_effect_follows_cheeseman_bennett_and_fades_with_height():
@@ -142,12 +127,20 @@ def test_downwash_pushes_only_the_vehicle_below():
 
 
 def test_downwash_speed_matches_momentum_theory_at_the_source():
-    area = 4 * np.pi * 0.127**2
-    thrust = 1.54 * 9.80665
-    velocity = downwash_velocity(np.array([[0.0, 0.0, 1e-9], [0.0, 0.0, 0.0]]), np.array([thrust, thrust]), area, AIR_DENSITY)
-    hover_induced = np.sqrt(thrust / (2 * AIR_DENSITY * area))
-    assert velocity[1, 2] == pytest.approx(-2 * hover_induced, rel=1e-6)
-    assert velocity[0, 2] == 0.0
+    # Arrange: two hovering vehicles, one a hair above the other; the kernel's air velocity shows in the
+    # lower one's body airspeed (at rest, yaw 0: airspeed = -air).
+    spec = WorldSpec(ground=False, effects={AeroEffect.DOWNWASH})
+    with World(spec=spec, num_vehicles=2) as world:
+        states = world.reset(np.array([[0.0, 0.0, 2.0 + 1e-9], [0.0, 0.0, 2.0]]), hover=True)
+        total_thrust = float(states.rotor_thrusts[0].sum())
+        area = 4 * world.vehicle.rotor_disk_area
+    # Act: the NumPy reference of the same wake
+    reference = downwash_velocity(states.position, states.rotor_thrusts.sum(axis=1), area, AIR_DENSITY)
+    # Assert: 2 v_h at the source, nothing on the upper vehicle
+    hover_induced = np.sqrt(total_thrust / (2 * AIR_DENSITY * area))
+    assert states.airspeed_body[1, 2] == pytest.approx(2 * hover_induced, rel=1e-6)
+    assert states.airspeed_body[0, 2] == 0.0
+    np.testing.assert_allclose(-states.airspeed_body[:, 2], reference[:, 2], rtol=1e-12)
 
 
 def test_dryden_turbulence_has_the_requested_mean_and_sigma():

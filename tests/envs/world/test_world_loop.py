@@ -1,0 +1,91 @@
+"""The C tick loop (envs/world/loop) flies exactly what the Python path flies, in fewer calls."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from formation_gym.envs.flight import FlightStack, FlightStackConfig
+from formation_gym.envs.world import AeroEffect, Backend, World, WindSpec, WorldSpec
+from formation_gym.errors import ConfigError, NonFiniteInputError
+from formation_gym.firmware import ArmRequest, Mode
+
+GUSTY = WorldSpec(effects=frozenset(AeroEffect), wind=WindSpec(mean=(2.0, 0.0, 0.0), turbulence_intensity=(0.5, 0.5, 0.2)))
+STARTS = np.array([[0.0, 0.0, 1.0], [0.3, 0.0, 1.6], [2.0, 1.0, 1.2]])
+
+
+def _commands(count: int) -> np.ndarray:
+    return np.linspace(600.0, 660.0, 4 * count).reshape(count, 4)
+
+
+@pytest.mark.parametrize("backend", [Backend.PYBULLET, Backend.ANALYTIC])
+def test_commands_held_over_ticks_fly_as_one_step_per_tick(backend):
+    # Arrange: every effect on, gusty wind, same seed
+    held, stepped = (World(num_vehicles=3, spec=GUSTY, backend=backend) for _ in range(2))
+    for world in (held, stepped):
+        world.reset(STARTS, seed=3, hover=True)
+    # Act
+    together = held.step(_commands(3), ticks=25)
+    for _ in range(25):
+        alone = stepped.step(_commands(3))
+    # Assert: bit for bit
+    np.testing.assert_array_equal(together.packed, alone.packed)
+    assert together.time == pytest.approx(alone.time)
+    held.close(), stepped.close()
+
+
+def _stack(in_c: bool) -> FlightStack:
+    stack = FlightStack(FlightStackConfig(num_vehicles=3, world=GUSTY))
+    stack.closed_loop_in_c = in_c and stack.closed_loop_in_c
+    stack.reset(STARTS, np.zeros(3), np.random.default_rng(5))
+    targets = STARTS + np.array([1.0, -0.5, 0.5])
+    stack.controller.command(Mode.POSITION_HOLD, arm=ArmRequest.ARM, position=targets, yaw=0.3)
+    return stack
+
+
+def test_the_closed_loop_in_c_is_the_python_tick_loop_bit_for_bit():
+    # Arrange: firmware, world and energy meter, once through World.fly and once tick by tick in Python
+    fast, slow = _stack(True), _stack(False)
+    assert fast.closed_loop_in_c and not slow.closed_loop_in_c
+    # Act
+    for _ in range(20):
+        fast.run(10)
+        slow.run(10)
+    # Assert: states, commands, energy and the least separation agree exactly
+    np.testing.assert_array_equal(fast.states.packed, slow.states.packed)
+    np.testing.assert_array_equal(fast.controller.rotor_speeds, slow.controller.rotor_speeds)
+    np.testing.assert_array_equal(fast.meter.energy_wh, slow.meter.energy_wh)
+    np.testing.assert_array_equal(fast.meter.soc, slow.meter.soc)
+    assert fast.meter.ticks == slow.meter.ticks == 200
+    assert fast.run_min_separation_m == slow.run_min_separation_m
+    assert 0.5 < fast.run_min_separation_m < 1.0
+    fast.close(), slow.close()
+
+
+def test_ground_contacts_in_a_run_are_reported_per_tick():
+    # Arrange: a vehicle resting on the ground, motors stopped
+    with World() as world:
+        world.reset()
+        # Act
+        world.step(np.zeros((1, 4)), ticks=5)
+        # Assert: one ground event per tick of the run
+        assert [event.kind.value for event in world.collisions] == ["ground"] * 5
+
+
+def test_bad_ticks_and_non_finite_commands_are_refused_before_anything_moves():
+    with World() as world:
+        before = world.reset(np.array([[0.0, 0.0, 1.0]]), hover=True)
+        with pytest.raises(ConfigError):
+            world.step(np.zeros((1, 4)), ticks=0)
+        bad = np.full((1, 4), 600.0)
+        bad[0, 2] = np.nan
+        with pytest.raises(NonFiniteInputError):
+            world.step(bad, ticks=3)
+        np.testing.assert_array_equal(world.states.packed, before.packed)
+
+
+def test_fly_needs_the_pybullet_loop():
+    with World(backend=Backend.ANALYTIC) as world:
+        assert not world.can_fly
+        with pytest.raises(ConfigError):
+            world.fly(1)
