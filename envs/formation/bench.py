@@ -9,7 +9,10 @@ start; downwash on, firmware and energy meter in the loop, 25 Hz agent, 250 Hz c
   ``real_time_factor`` is simulated over wall time (steps/s / 25 Hz). ``gpd_rtf`` is
   gym-pybullet-drones' MultiHoverAviary on this machine class (REFERENCES.md: 2,566 / 1,343 /
   744 env steps/s at 30 Hz for 2 / 4 / 8 drones; not measured for 16) and ``rtf_over_gpd``
-  our real-time factor over it (the target is >= 2).
+  our real-time factor over it; ``gpd_rtf_scaled`` is that figure scaled to this machine by the
+  ratio of the raw pybullet limit measured in the same run (``limit_1quad``) to the published
+  machine's (:func:`~formation_gym.benchmarking.published_scaled`), and ``rtf_over_gpd_scaled``
+  ours over it (the issue's target is >= 2).
 """
 
 from __future__ import annotations
@@ -19,8 +22,10 @@ import dataclasses
 
 import numpy as np
 
-from formation_gym.benchmarking import BenchRecord, emit, time_repeats
+from formation_gym.benchmarking import BenchRecord, emit, published_scaled, rate_samples, time_repeats
 from formation_gym.envs.formation import formation_swap_v0
+from formation_gym.envs.world.bench import _RawClient
+from formation_gym.vehicles import load_vehicle
 
 BENCH = "multi"
 FLEET_SIZES = (2, 4, 8, 16)
@@ -33,7 +38,7 @@ GPD_AGENT_HZ = 30.0
 BENCH_TIME_LIMIT_S = 600.0
 
 
-def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
+def fleet_records(count: int, steps: int, repeats: int, limit_1quad: float) -> list[BenchRecord]:
     """The stack and env cases for a fleet of ``count`` UAVs, their repeats interleaved (shared machines drift)."""
     env = formation_swap_v0.parallel_env(num_agents=count, time_limit_s=BENCH_TIME_LIMIT_S)
     env.reset(seed=0)
@@ -63,7 +68,11 @@ def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
     extra: dict[str, float | str] = {"real_time_factor": round(record.median / hz, 2)}
     if count in GPD_STEPS_PER_S:
         gpd_rtf = GPD_STEPS_PER_S[count] / GPD_AGENT_HZ
-        extra.update(gpd_rtf=round(gpd_rtf, 1), rtf_over_gpd=round(record.median / hz / gpd_rtf, 3))
+        gpd_scaled = published_scaled(gpd_rtf, limit_1quad)
+        extra.update(
+            gpd_rtf=round(gpd_rtf, 1), rtf_over_gpd=round(record.median / hz / gpd_rtf, 3),
+            gpd_rtf_scaled=round(gpd_scaled, 1), rtf_over_gpd_scaled=round(record.median / hz / gpd_scaled, 3),
+        )
     return [stack, dataclasses.replace(record, extra=extra)]
 
 
@@ -71,6 +80,11 @@ def main(args: argparse.Namespace) -> int:
     """Print the multi-UAV bench as JSON lines."""
     steps = 40 if args.quick else 250
     repeats = min(args.repeats, 3) if args.quick else args.repeats
+    raw = _RawClient(load_vehicle(), 1)
+    ticks = 10 * steps
+    limit = BenchRecord(BENCH, "limit_1quad", "steps/s", rate_samples(lambda: raw.minimal_steps(ticks), count=ticks, repeats=repeats))
+    raw.close()
+    emit([limit])
     for count in FLEET_SIZES:
-        emit(fleet_records(count, steps, repeats))
+        emit(fleet_records(count, steps, repeats, limit.median))
     return 0

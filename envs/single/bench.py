@@ -9,22 +9,32 @@ Cases (the flight stack, firmware and energy are always on):
 * reference ``limit_1quad``: the raw pybullet limit (stepSimulation plus the minimal
   per-quad calls) at the 250 Hz tick, as a real-time factor, measured in the same run;
   ``ratio`` is our real-time factor over the limit's.
+
+``hover_25hz_rtf`` also carries ``gpd_rtf``, gym-pybullet-drones' HoverAviary as published
+(REFERENCES.md: 4,532 env steps/s at 30 Hz, RTF 151), ``gpd_rtf_scaled``, that figure scaled to
+this machine by the ratio of the measured limit to the published machine's
+(:func:`~formation_gym.benchmarking.published_scaled`), and ``rtf_over_gpd_scaled``, ours over it
+(the issue's target is 2).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 import gymnasium as gym
 import numpy as np
 
 import formation_gym  # noqa: F401  (registers the ids)
-from formation_gym.benchmarking import Better, BenchRecord, emit, rate_samples, time_repeats
+from formation_gym.benchmarking import Better, BenchRecord, emit, published_scaled, rate_samples, time_repeats
 from formation_gym.envs.world.bench import _RawClient
 from formation_gym.vehicles import load_vehicle
 
 BENCH = "env"
 TICK_S = 0.004
+
+#: gym-pybullet-drones HoverAviary's published real-time factor (REFERENCES.md: 4,532 env steps/s at 30 Hz).
+GPD_HOVER_RTF = 4532.0 / 30.0
 
 
 #: A slow climb in the default velocity action (v_z = 0.3 v_z_max): the vehicle flies, as in a task,
@@ -56,6 +66,11 @@ def main(args: argparse.Namespace) -> int:
         rtf = tuple(rate / agent_hz for rate in rates)
         speed = BenchRecord(BENCH, f"hover_{agent_hz}hz", "steps/s", rates, extra={"real_time_factor": round(float(np.median(rtf)), 2)})
         factor = BenchRecord(BENCH, f"hover_{agent_hz}hz_rtf", "real_time_factor", rtf).compared_to(limit)
+        gpd_scaled = published_scaled(GPD_HOVER_RTF, limit.median / TICK_S)
+        factor = dataclasses.replace(factor, extra={
+            "gpd_rtf": round(GPD_HOVER_RTF, 1), "gpd_rtf_scaled": round(gpd_scaled, 1),
+            "rtf_over_gpd_scaled": round(factor.median / gpd_scaled, 3),
+        })
         records += [speed, factor]
         if agent_hz == 25:
             resets = tuple(1e3 * s for s in time_repeats(lambda: env.reset(seed=1), repeats=max(args.repeats, 5)))

@@ -29,12 +29,14 @@ def test_tables_and_page_rebuild_identically(tmp_path: Path) -> None:
     assert sorted(result.plots) == sorted(path.name for path in SITE_DIR.glob("*.png"))
 
 
-def test_committed_rows_cover_the_thesis_grid_and_chapter_7() -> None:
+def test_committed_rows_cover_the_thesis_grid_chapter_7_and_the_formations() -> None:
     rows = load_results(RESULTS_DIR)
     grid = [row for row in rows if row.suite == "thesis_table_6_1"]
     assert len(grid) == 48 and {row.case for row in grid} == {"WP3", "WP4", "WP6"}
     assert len({row.row_id for row in rows}) == len(rows)
     assert any(row.baseline.startswith("irrtopt") for row in rows) and any(row.baseline.startswith("opt") for row in rows)
+    formations = [row for row in rows if row.suite == "formations"]
+    assert {row.case for row in formations} == {"swap_2", "swap_4", "pillar_2", "pillar_4"}
 
 
 def test_a_committed_chapter_7_row_reproduces_through_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
@@ -47,6 +49,14 @@ def test_a_committed_chapter_7_row_reproduces_through_the_cli(capsys: pytest.Cap
 def test_a_committed_waypoint_row_reproduces_bit_for_bit() -> None:
     (row,) = [row for row in read_rows(RESULTS_DIR / "thesis_table_6_1.jsonl")
               if row.policy == "min_snap?max_acceleration=2" and row.case == "WP3"]
+    outcome = reproduce(row)
+    assert outcome.task_hash_matches, "the task, mission, energy model or ABI changed since the row was flown"
+    assert outcome.differences == ()
+
+
+def test_a_committed_formation_row_reproduces_bit_for_bit() -> None:
+    (row,) = [row for row in read_rows(RESULTS_DIR / "formations.jsonl")
+              if row.policy == "irrtoptacc" and row.case == "swap_4" and row.seed == 0]
     outcome = reproduce(row)
     assert outcome.task_hash_matches, "the task, mission, energy model or ABI changed since the row was flown"
     assert outcome.differences == ()
