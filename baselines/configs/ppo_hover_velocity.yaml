@@ -1,11 +1,13 @@
 # PPO on Hover-v0 with the env's default velocity actions (v_x, v_y, v_z, yaw rate): the policy
-# must learn to stop within 0.1 m and 0.1 rad itself. Harder than ppo_hover.yaml.
+# must learn to stop within 0.1 m and 0.1 rad itself. Harder than ppo_hover.yaml. Turbulence acts
+# through body drag, as in ppo_hover.yaml.
 name: ppo_hover_velocity
 env_id: formation_gym/Hover-v0
-env_kwargs: {action_type: velocity, effects: [wind], wind: {turbulence_intensity: [0.5, 0.5, 0.2]}}
+env_kwargs: {action_type: velocity, effects: [body_drag, wind], wind: {turbulence_intensity: [0.5, 0.5, 0.2]}}
 algo: PPO
 policy: MlpPolicy
-hyperparameters: {n_steps: 2048, batch_size: 256, learning_rate: 0.0003, gamma: 0.99}
+hyperparameters: {n_steps: 512, batch_size: 256, learning_rate: 0.0003, gamma: 0.99, policy_kwargs: {log_std_init: -1.0}}
 total_timesteps: 1000000
 seed: 0
-eval: {every_steps: 20480, episodes: 20, success_threshold: 0.8}
+n_envs: 4
+eval: {every_steps: 20480, episodes: 20, success_threshold: 0.8, stop_when_solved: true}

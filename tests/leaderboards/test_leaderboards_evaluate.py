@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
+import sys
 import textwrap
 from pathlib import Path
 
@@ -178,8 +178,23 @@ def test_a_suite_for_another_abi_is_refused() -> None:
         check_versions(dataclasses.replace(load_suite("thesis_chapter_7"), scorer_version=999))
 
 
-@pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="ray is installed; the guard is for its absence")
-def test_ray_backend_names_its_install() -> None:
+def test_ray_backend_names_its_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # what an environment without ray looks like to ``import ray``
     jobs = plan_jobs(load_suite("thesis_chapter_7"), "thesis_chapter_7", ["straight_line"], seed_set=SeedSet.PUBLIC)
     with pytest.raises(MissingDependencyError, match="pip install ray"):
         run_jobs(jobs, backend=ExecutionBackend.RAY, progress=False)
+
+
+def test_ray_backend_gives_the_serial_rows_in_job_order(tmp_path: Path) -> None:
+    ray = pytest.importorskip("ray")
+    suite_file = tmp_path / "swap_pair.yaml"
+    suite_file.write_text(SWAP_SUITE.replace("public: [0]", "public: [0, 1]"))
+    suite = load_suite(str(suite_file))
+    jobs = plan_jobs(suite, str(suite_file), ["straight_line", "straight_line?max_acceleration=2"], seed_set=SeedSet.PUBLIC)
+    serial = run_jobs(jobs, progress=False).rows
+    try:
+        remote = run_jobs(jobs, backend=ExecutionBackend.RAY, workers=2, progress=False).rows
+    finally:
+        ray.shutdown()
+    assert [(row.policy, row.seed) for row in remote] == [(row.policy, row.seed) for row in serial]
+    assert [deterministic(row) for row in remote] == [deterministic(row) for row in serial]
