@@ -28,13 +28,14 @@ import ctypes
 import math
 
 from formation_gym.envs.energy import DEFAULT_ENERGY_MODEL, EnergyMeter, EnergyModelId, make_energy_model
-from formation_gym.envs.energy.kernel import function_address as energy_function
+from formation_gym.envs.energy.kernel import load_kernel as load_energy_kernel
 from formation_gym.envs.sensors import NoisyEstimator, SensorSuite
 from formation_gym.envs.world import Backend, CollisionEvent, VehicleStates, WindSpec, World, WorldSpec, parse_effects
 from formation_gym.errors import ConfigError
 from formation_gym.envs.world.states import PACKED_WIDTH
 from formation_gym.firmware import FlightController, GainSet, Status
-from formation_gym.firmware.library import function_address as firmware_function
+from formation_gym.firmware.library import load_library as load_firmware
+from formation_gym.native import function_address
 from formation_gym.vehicles import VehicleParams, load_vehicle
 
 
@@ -96,8 +97,8 @@ class FlightStack:
             batch.row_stride = PACKED_WIDTH
             meter = self.meter.kernel_meter
             self.world.attach(
-                (firmware_function("fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
-                (energy_function("fge_meter_tick"), meter, ctypes.addressof(meter)),
+                (function_address(load_firmware(), "fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
+                (function_address(load_energy_kernel(), "fge_meter_tick"), meter, ctypes.addressof(meter)),
             )
 
     @property

@@ -68,8 +68,3 @@ def load_library() -> ctypes.CDLL:
     """The checked library from :data:`LIBRARY_PATH`, loaded once per process."""
     return open_library(LIBRARY_PATH)
 
-
-def function_address(name: str) -> int:
-    """The address of the library function ``name``, for C code that calls it through a pointer
-    (the world's tick loop calls ``fg_step_rows``)."""
-    return ctypes.cast(getattr(load_library(), name), ctypes.c_void_p).value or 0

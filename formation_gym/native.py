@@ -47,3 +47,9 @@ def load_declared(path: Path, signatures: Signatures, error: type[FormationGymEr
         function.restype = restype
         function.argtypes = argtypes
     return library
+
+
+def function_address(library: ctypes.CDLL, name: str) -> int:
+    """The address of ``library``'s function ``name``, for C code that calls it through a pointer
+    (the world's C tick loop calls the firmware's and the energy meter's hooks so)."""
+    return ctypes.cast(getattr(library, name), ctypes.c_void_p).value or 0

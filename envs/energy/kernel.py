@@ -1,12 +1,11 @@
 """Loading ``libfgenergy.so``, the meter's per-tick arithmetic in C (``envs/energy/src/fg_energy.c``), with ctypes.
 
 The library is compiled by ``pip install`` (setup.py) beside this module. It holds the
-only implementation of the rotor flow ratios, the Glauert Newton step, both power
-models' shaft and electrical power, the battery draw (OCV interpolation, current,
-sag, charge, cut-offs) and the rectangle-rule energy sum. Two steps stay in NumPy,
-because NumPy's SIMD ``log`` and ``pow`` differ from libm's in the last bit and the
-results must stay bit-identical: ``np.log`` between Newton steps (:func:`solve_inflow`)
-and the parasite power's ``|V|**3``.
+only implementation of the rotor flow ratios, the Glauert inflow (Newton steps with
+libm's ``log``), both power models' shaft and electrical power, the parasite power,
+the battery draw (OCV interpolation, current, sag, charge, cut-offs) and the
+rectangle-rule energy sum. :class:`Meter` is the meter as the kernel sees it: the
+world's C tick loop calls ``fge_meter_tick`` on it after every tick.
 """
 
 from __future__ import annotations
@@ -132,7 +131,3 @@ def as_rows(array: np.ndarray) -> tuple[np.ndarray, int]:
         row_stride = array.strides[0]
     return array, row_stride // 8
 
-
-def function_address(name: str) -> int:
-    """The address of the kernel function ``name``, for C code that calls it through a pointer."""
-    return ctypes.cast(getattr(load_kernel(), name), ctypes.c_void_p).value or 0
