@@ -75,6 +75,10 @@ class BulletLoop:
         moving_air: Wind or downwash is on: the air velocity is updated after every substep.
         state_every_substep: Read the bodies after every substep (effects read the state), not only the last.
         wind: ``(fgw_wind address or None for a constant wind, state, velocity)``, or ``None`` for no wind.
+        screen: The contact screen: every vehicle's bounding-sphere radius plus a margin (m), whether there is a
+            ground plane at z = 0, and the obstacles' axis-aligned bounds (K, 6) ``(x0, y0, z0, x1, y1, z1)``, m.
+            A substep in which no sphere reaches the ground, a box or another sphere skips ``getContactPoints``
+            (no contact is possible); the others ask pybullet.
     """
 
     def __init__(
@@ -87,6 +91,7 @@ class BulletLoop:
         moving_air: bool,
         state_every_substep: bool,
         wind: tuple[int | None, np.ndarray, np.ndarray] | None,
+        screen: tuple[float, bool, np.ndarray],
     ) -> None:
         for array in buffers:
             if array.dtype != np.float64 or not array.flags.c_contiguous:
@@ -97,10 +102,13 @@ class BulletLoop:
         for body, (kind, index) in kinds.items():
             codes[body], indices[body] = KIND_CODES[kind], index
         wind_addresses = None if wind is None else (wind[0], _address(wind[1]), _address(wind[2]))
-        self._buffers = buffers
+        reach, ground, boxes = screen
+        boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 6)
+        self._buffers = (*buffers, boxes)
         self._loop = _bullet_loop.Loop(
             pybullet, backend.client, tuple(backend.bodies), tuple(codes), tuple(indices), model_address, substeps,
             moving_air, state_every_substep, tuple(_address(array) for array in buffers), wind_addresses,
+            (float(reach), bool(ground), _address(boxes) if len(boxes) else None, len(boxes)),
         )
         self._hooks: list[object] = []
 

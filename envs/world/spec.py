@@ -97,6 +97,11 @@ class BoxObstacle:
         if any(low >= high for low, high in zip(self.lower, self.upper)):
             raise WorldSpecError("box.upper", self.upper, f"must exceed lower {self.lower} on every axis")
 
+    @property
+    def bounding_box(self) -> tuple[float, ...]:
+        """Axis-aligned bounds (x0, y0, z0, x1, y1, z1), m."""
+        return (*self.lower, *self.upper)
+
 
 @dataclasses.dataclass(frozen=True)
 class CylinderObstacle:
@@ -113,6 +118,12 @@ class CylinderObstacle:
         if not (math.isfinite(self.z_min) and math.isfinite(self.z_max)) or self.z_min >= self.z_max:
             raise WorldSpecError("cylinder.z_max", self.z_max, f"must be finite and exceed z_min {self.z_min}")
 
+    @property
+    def bounding_box(self) -> tuple[float, ...]:
+        """Axis-aligned bounds (x0, y0, z0, x1, y1, z1), m."""
+        (x, y), r = self.center, self.radius
+        return (x - r, y - r, self.z_min, x + r, y + r, self.z_max)
+
 
 @dataclasses.dataclass(frozen=True)
 class SphereObstacle:
@@ -124,6 +135,12 @@ class SphereObstacle:
     def __post_init__(self) -> None:
         object.__setattr__(self, "center", _vector("sphere.center", self.center, 3))
         object.__setattr__(self, "radius", _positive("sphere.radius", self.radius))
+
+    @property
+    def bounding_box(self) -> tuple[float, ...]:
+        """Axis-aligned bounds (x0, y0, z0, x1, y1, z1), m."""
+        (x, y, z), r = self.center, self.radius
+        return (x - r, y - r, z - r, x + r, y + r, z + r)
 
 
 Obstacle = BoxObstacle | CylinderObstacle | SphereObstacle

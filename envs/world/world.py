@@ -57,6 +57,11 @@ class Flight(NamedTuple):
     min_separation_m: float
 
 
+#: Slack of the contact screen beyond a vehicle's bounding sphere, m: well above Bullet's contact
+#: processing distance (its collision margin, 0.04 m, plus the contact breaking threshold, 0.02 m), so a
+#: substep the screen clears has no contact point to report.
+CONTACT_SCREEN_MARGIN_M = 0.1
+
 #: Controller period of the thesis autopilot, s (250 Hz).
 DEFAULT_DT = 0.004
 
@@ -157,9 +162,12 @@ class World:
             wind = None
             if self._wind_on:
                 wind = (ctypes.addressof(self.wind.kernel_wind) if self._turbulent else None, self.wind.state, self.wind.velocity)
+            frame = self.vehicle.airframe
+            reach = math.hypot(frame.collision_radius, 0.5 * frame.collision_height) + CONTACT_SCREEN_MARGIN_M
+            boxes = np.array([obstacle.bounding_box for obstacle in self.spec.obstacles], dtype=float).reshape(-1, 6)
             self._loop = BulletLoop(
                 self.backend, ctypes.addressof(self.model), substeps, buffers, moving_air=self._moving_air,
-                state_every_substep=self._state_every_substep, wind=wind,
+                state_every_substep=self._state_every_substep, wind=wind, screen=(reach, self.spec.ground, boxes),
             )
         self._read_state()
         self._publish()

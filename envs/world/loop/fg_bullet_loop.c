@@ -44,6 +44,12 @@ typedef struct {
     const fgw_wind *wind;
     double *wind_state, *wind_velocity;
     double *raw, *speeds, *thrusts, *air, *packed, *force, *torque, *speed_before;
+    /* Contact screen: getContactPoints is skipped in a substep where no vehicle's bounding sphere (radius plus
+     * margin) reaches the ground, an obstacle's box or another vehicle's sphere: no contact is possible then. */
+    double reach;            /* bounding-sphere radius + margin, m */
+    int ground;              /* a ground plane at z = 0 */
+    Py_ssize_t box_count;
+    const double *boxes;     /* box_count x 6: axis-aligned bounds (x0, y0, z0, x1, y1, z1) of the obstacles, m */
     controller_fn controller;
     void *controller_context;
     const double *controller_commands;
@@ -141,6 +147,37 @@ static int vehicle_of(const Loop *self, long body) {
     return self->body_index[body];
 }
 
+/* Whether some vehicle may touch something (the contact screen in Loop). */
+static int contact_possible(const Loop *self) {
+    double reach = self->reach;
+    for (int i = 0; i < self->n; ++i) {
+        const double *p = self->raw + RAW_WIDTH * i;
+        if (self->ground && p[2] <= reach) {
+            return 1;
+        }
+        for (Py_ssize_t k = 0; k < self->box_count; ++k) {
+            const double *box = self->boxes + 6 * k;
+            double gap_sq = 0.0;
+            for (int a = 0; a < 3; ++a) {
+                double below = box[a] - p[a], above = p[a] - box[3 + a];
+                double gap = below > 0.0 ? below : (above > 0.0 ? above : 0.0);
+                gap_sq += gap * gap;
+            }
+            if (gap_sq <= reach * reach) {
+                return 1;
+            }
+        }
+        for (int j = i + 1; j < self->n; ++j) {
+            const double *q = self->raw + RAW_WIDTH * j;
+            double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+            if (dx * dx + dy * dy + dz * dz <= 4.0 * reach * reach) {
+                return 1;
+            }
+        }
+    }
+    return 0;
+}
+
 /* Append (tick, vehicle, kind, other index, speed before the substep) for each side of each contact. */
 static int collect_contacts(Loop *self, int tick, PyObject *events) {
     PyObject *args[5] = {self->api.any_body, self->api.any_body, self->api.any_link, self->api.any_link,
@@ -201,7 +238,7 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
         fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity,
                          self->air);
     }
-    return collect_contacts(self, tick, events);
+    return contact_possible(self) ? collect_contacts(self, tick, events) : 0;
 }
 
 static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise);
@@ -405,15 +442,21 @@ static void clear_api(bullet_api *api) {
 }
 
 /* Loop(pybullet, client, bodies, body_kinds, body_indices, model, substeps, moving_air, state_every_substep,
- *      buffers, wind) with buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses
+ *      buffers, wind, screen) with screen = (reach, ground, boxes address, box count), buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses
  *      and wind = (fgw_wind or None for a constant wind, state, velocity) addresses, or None for still air. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
     static char *keywords[] = {"pybullet", "client", "bodies", "body_kinds", "body_indices", "model", "substeps",
-                               "moving_air", "state_every_substep", "buffers", "wind", NULL};
-    PyObject *pybullet, *client, *bodies, *kinds, *indices, *model, *buffers, *wind;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO!O!O!OippO!O", keywords, &pybullet, &client, &PyTuple_Type,
+                               "moving_air", "state_every_substep", "buffers", "wind", "screen", NULL};
+    PyObject *pybullet, *client, *bodies, *kinds, *indices, *model, *buffers, *wind, *boxes;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO!O!O!OippO!O(dpOn)", keywords, &pybullet, &client, &PyTuple_Type,
                                      &bodies, &PyTuple_Type, &kinds, &PyTuple_Type, &indices, &model, &self->substeps,
-                                     &self->moving_air, &self->state_every_substep, &PyTuple_Type, &buffers, &wind)) {
+                                     &self->moving_air, &self->state_every_substep, &PyTuple_Type, &buffers, &wind,
+                                     &self->reach, &self->ground, &boxes, &self->box_count)) {
+        return -1;
+    }
+    self->boxes = as_pointer(boxes);
+    if (self->box_count < 0 || (self->box_count > 0 && self->boxes == NULL)) {
+        PyErr_SetString(PyExc_ValueError, "screen boxes must be an address and a count >= 0");
         return -1;
     }
     if (self->substeps < 1 || PyTuple_GET_SIZE(bodies) < 1 || PyTuple_GET_SIZE(kinds) != PyTuple_GET_SIZE(indices) ||

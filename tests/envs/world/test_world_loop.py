@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
-from formation_gym.envs.world import AeroEffect, Backend, World, WindSpec, WorldSpec
+from formation_gym.envs.world import AeroEffect, Backend, BoxObstacle, World, WindSpec, WorldSpec
 from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.firmware import ArmRequest, Mode
 
@@ -89,3 +89,33 @@ def test_fly_needs_the_pybullet_loop():
         assert not world.can_fly
         with pytest.raises(ConfigError):
             world.fly(1)
+
+
+def _crash_course(world: World) -> list[tuple[int, str, int, float]]:
+    """Every event of a scripted course that starts with nothing within reach of the screen: vehicle 1
+    drops onto vehicle 0 from 2 m above it, vehicle 2 onto the top of a box from 1.5 m; after 1.2 s
+    every motor stops and all fall to the ground."""
+    world.reset(np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 3.0], [5.5, 0.0, 4.5]]), hover=True)
+    commands = np.full((3, 4), world.vehicle.hover_rotor_speed)
+    commands[1:] = 0.0
+    seen = []
+    for tick in range(700):
+        world.step(commands if tick < 300 else np.zeros((3, 4)))
+        seen += [(tick, event.kind.value, event.other_index, event.impact_speed) for event in world.collisions]
+    return seen
+
+
+def test_the_contact_screen_never_hides_a_contact(monkeypatch):
+    # Arrange: the same course with the screen on and with it reaching everything (pybullet asked every substep)
+    import formation_gym.envs.world.world as world_module
+
+    spec = WorldSpec(obstacles=(BoxObstacle((5.0, -1.0, 0.0), (6.0, 1.0, 3.0)),))
+    with World(num_vehicles=3, spec=spec) as screened:
+        expected_kinds = {"vehicle", "obstacle", "ground"}
+        events = _crash_course(screened)
+    monkeypatch.setattr(world_module, "CONTACT_SCREEN_MARGIN_M", 1e6)
+    with World(num_vehicles=3, spec=spec) as asked:
+        reference = _crash_course(asked)
+    # Assert: identical events, and the course does touch all three kinds of thing
+    assert events == reference
+    assert {kind for _, kind, _, _ in reference} == expected_kinds
