@@ -110,6 +110,7 @@ class BulletLoop:
             moving_air, state_every_substep, tuple(_address(array) for array in buffers), wind_addresses,
             (float(reach), bool(ground), _address(boxes) if len(boxes) else None, len(boxes)),
         )
+        self._run = self._loop.run
         self._hooks: list[object] = []
 
     def set_controller(self, function: int, context: object, context_address: int, commands: np.ndarray) -> None:
@@ -133,4 +134,4 @@ class BulletLoop:
         """Fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64; the hooks stay idle),
         or the closed loop (controller and observer) when ``None``; ``noise`` holds the wind filter's
         ticks * substeps * 3 unit normals."""
-        return LoopResult._make(self._loop.run(ticks, commands, noise))
+        return LoopResult._make(self._run(ticks, commands, noise))

@@ -57,6 +57,16 @@ class VehicleStates:
         self.packed = packed
 
     @classmethod
+    def adopt(cls, time: float, packed: np.ndarray) -> VehicleStates:
+        """Wrap a fresh (N, 24) float64 array that the caller hands over (the world's per-step snapshot):
+        the checks of the constructor are the caller's."""
+        states = object.__new__(cls)
+        packed.flags.writeable = False
+        states.time = time
+        states.packed = packed
+        return states
+
+    @classmethod
     def from_fields(cls, time: float, **fields: np.ndarray) -> VehicleStates:
         """Build from the named (N, k) arrays of :data:`STATE_FIELDS` (all required)."""
         if set(fields) != set(STATE_FIELDS):

@@ -155,6 +155,7 @@ class World:
                                 ("air", self._air), ("packed", self._packed), ("force", self._force),
                                 ("torque", self._torque), ("wind", self.wind.velocity))
         }
+        self._single_separation = float("inf") if num_vehicles == 1 else None
         self._loop: BulletLoop | None = None
         if isinstance(self.backend, PybulletBackend):
             buffers = (self._raw, self.motors.speeds, self.motors.thrust, self._air, self._packed, self._force,
@@ -257,7 +258,9 @@ class World:
         if ticks != 1 and (isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1):
             raise ConfigError("ticks", ticks, "must be an integer >= 1")
         if self._loop is not None:
-            result = self._checked(self._loop.run(ticks, commands, self._noise(ticks) if self._turbulent else None), commands)
+            result = self._loop.run(ticks, commands, self._noise(ticks) if self._turbulent else None)
+            if result.bad_command >= 0:
+                self._checked(result, commands)
             contacts = result.events
         else:
             contacts = [contact for tick in range(ticks) for contact in self._python_substeps(commands, tick)]
@@ -402,8 +405,8 @@ class World:
 
     def _publish(self) -> None:
         """The current state as a fresh :class:`VehicleStates`."""
-        self._min_separation = float("inf") if self.num_vehicles == 1 else None
-        self._states = VehicleStates(self.time, self._packed.copy())
+        self._min_separation = self._single_separation
+        self._states = VehicleStates.adopt(self.time, self._packed.copy())
 
 
 def describe(world: World) -> dict[str, object]:
