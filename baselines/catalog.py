@@ -13,16 +13,23 @@ Which task each supports (``env_ids``) is decided here and measured in
 * OPT* and IRRTOPT*: Obstacles-v0 and the formation swaps (joint planning,
   ``coordination`` option).
 * ``reference``: Track-v0 and Hover-v0.
+* shipped RL policies (``policies/``, trained by ``formation-gym train`` on the config of the
+  same name): ``ppo_hover``, ``ppo_hover_velocity`` (Hover-v0) and ``ppo_formation_swap``
+  (formation_swap_v0 with 2 UAVs); they need the ``rl`` extra.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib
+from pathlib import Path
+
+import yaml
 
 from formation_gym.baselines.env_problems import PlanningSettings, ProblemShape
 from formation_gym.baselines.planner_policy import PlannerPolicy
-from formation_gym.baselines.policy import BaselineSpec
+from formation_gym.baselines.policy import BaselineSpec, Policy
 from formation_gym.baselines.reference_policy import ReferencePolicy
 from formation_gym.errors import ConfigError
 
@@ -116,6 +123,39 @@ def reference_policy(**options: object) -> ReferencePolicy:
     return ReferencePolicy()
 
 
+#: Where the shipped RL checkpoints live (SB3 zips with their training-config sidecars).
+POLICIES_DIR = Path(__file__).parent / "policies"
+
+#: Shipped RL policies: name -> what it is (the checkpoint is ``policies/<name>.zip``).
+RL_BASELINES: dict[str, str] = {
+    "ppo_hover": "PPO (stable-baselines3) trained on Hover-v0 with position actions (baselines/configs/ppo_hover.yaml)",
+    "ppo_hover_velocity": "PPO trained on Hover-v0 with velocity actions (baselines/configs/ppo_hover_velocity.yaml)",
+    "ppo_formation_swap": "parameter-shared PPO trained on the 2-UAV formation_swap_v0 (baselines/configs/ppo_formation_swap.yaml)",
+}
+
+
+def shipped_policy(name: str, **options: object) -> Policy:
+    """The shipped checkpoint ``name`` as a policy (loads stable-baselines3; takes no options).
+
+    Raises:
+        ConfigError: On options.
+        MissingDependencyError: Without the ``rl`` extra.
+    """
+    if options:
+        raise ConfigError("options", sorted(options), f"the shipped policy {name} takes no options")
+    checkpoint = importlib.import_module("formation_gym.baselines.rl.checkpoint")
+    return checkpoint.load_sb3(f"PPO:{POLICIES_DIR / f'{name}.zip'}")[1]
+
+
+def _shipped_spec(name: str, description: str) -> BaselineSpec:
+    """The spec of a shipped policy, read from its sidecar (no torch needed until it flies)."""
+    sidecar = yaml.safe_load((POLICIES_DIR / f"{name}.yaml").read_text())
+    return BaselineSpec(
+        name, description, sidecar["env_kwargs"]["action_type"], (sidecar["env_id"],),
+        functools.partial(shipped_policy, name),
+    )
+
+
 def baseline_specs() -> list[BaselineSpec]:
     """Every registered baseline, in the order of the README table."""
     specs = [
@@ -123,4 +163,5 @@ def baseline_specs() -> list[BaselineSpec]:
         for name, (family, description) in PLANNER_BASELINES.items()
     ]
     specs.append(BaselineSpec("reference", "fly the task's own reference r(t) (Track) or target (Hover)", "trajectory", (TRACK, HOVER), reference_policy))
+    specs += [_shipped_spec(name, description) for name, description in RL_BASELINES.items()]
     return specs

@@ -20,7 +20,7 @@ other configurations step the same C functions from Python, tick by tick.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 
@@ -32,6 +32,7 @@ from formation_gym.envs.energy.kernel import load_kernel as load_energy_kernel
 from formation_gym.envs.sensors import NoisyEstimator, SensorSuite
 from formation_gym.envs.world import Backend, CollisionEvent, VehicleStates, WindSpec, World, WorldSpec, parse_effects
 from formation_gym.errors import ConfigError
+from formation_gym.envs.world.spec import wind_spec_from_mapping
 from formation_gym.envs.world.states import PACKED_WIDTH
 from formation_gym.firmware import FlightController, GainSet, Status
 from formation_gym.firmware.library import load_library as load_firmware
@@ -174,7 +175,7 @@ def build_stack(
     *,
     num_vehicles: int,
     effects: Iterable[str],
-    wind: WindSpec | None,
+    wind: WindSpec | Mapping[str, object] | None,
     vehicle: str,
     backend: Backend,
     substeps: int,
@@ -184,10 +185,11 @@ def build_stack(
     gui: bool,
 ) -> FlightStack:
     """The flight stack of an env: ``world`` with the env's ``effects`` (and ``wind``, if given) switched on,
-    the thesis avionics' sensor errors when ``sensor_noise`` is on. Shared by the single-UAV and formation envs."""
+    the thesis avionics' sensor errors when ``sensor_noise`` is on. Shared by the single-UAV and formation envs.
+    ``wind`` may be a mapping of :class:`~formation_gym.envs.world.WindSpec`'s fields (from YAML)."""
     spec = world.with_effects(parse_effects(effects))
     if wind is not None:
-        spec = dataclasses.replace(spec, wind=wind)
+        spec = dataclasses.replace(spec, wind=wind if isinstance(wind, WindSpec) else wind_spec_from_mapping(wind))
     config = FlightStackConfig(
         vehicle=vehicle, num_vehicles=num_vehicles, world=spec, backend=backend, substeps=substeps, gains=gains,
         energy_model=energy_model, sensors=SensorSuite() if sensor_noise else None,

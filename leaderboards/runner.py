@@ -187,7 +187,9 @@ def run_job(job: Job) -> ResultRow:
     wanted = job.env_kwargs.get("action_type")
     if wanted is not None and spec.action_type != wanted:
         raise ConfigError("env_kwargs.action_type", wanted, f"policy {job.policy} needs action_type={spec.action_type!r}")
-    env = make_env(job.task, job.env_kwargs)
+    # A suite that leaves the action type open flies each policy with its own (planners: trajectory).
+    env_kwargs = {**job.env_kwargs, "action_type": spec.action_type}
+    env = make_env(job.task, env_kwargs)
     try:
         description = describe_env(job.task, env)
         metrics = score(fly(job.task, env, policy, job.seed))
@@ -195,7 +197,7 @@ def run_job(job: Job) -> ResultRow:
         env.close()
     return ResultRow(
         row_id=job.row_id, scorer_version=SCORER_VERSION,
-        suite=job.suite, suite_hash=job.suite_hash, case=job.case, task=job.task, env_kwargs=job.env_kwargs,
+        suite=job.suite, suite_hash=job.suite_hash, case=job.case, task=job.task, env_kwargs=env_kwargs,
         task_hash=sha256_json(description), controller_abi=ABI_VERSION, energy_model=description["energy"]["model"],
         policy=job.policy, baseline=spec.name, seed=job.seed, seed_set=job.seed_set, metrics=metrics,
         versions=package_versions(), command=job.command,

@@ -35,7 +35,6 @@ import formation_gym  # noqa: F401  (registers the env ids)
 from formation_gym.baselines.rl.checkpoint import SB3Policy, save_checkpoint
 from formation_gym.baselines.rl.config import TrainConfig, load_config
 from formation_gym.baselines.rl.parallel_vec_env import ParallelVecEnv
-from formation_gym.envs.world import WindSpec
 
 #: Torch threads: the MLPs are small, and on the 2-core CI machines more threads only contend with the physics.
 TORCH_THREADS = 1
@@ -44,20 +43,12 @@ TORCH_THREADS = 1
 EVAL_SEED = 1000
 
 
-def env_kwargs(config: TrainConfig) -> dict[str, Any]:
-    """The config's env kwargs with a ``wind`` mapping made a :class:`~formation_gym.envs.world.WindSpec`."""
-    kwargs = dict(config.env_kwargs)
-    if isinstance(kwargs.get("wind"), dict):
-        kwargs["wind"] = WindSpec(**kwargs["wind"])
-    return kwargs
-
-
 def make_env(config: TrainConfig) -> Any:
     """One env of the config: a Gymnasium env, or a formation ParallelEnv."""
     if config.is_formation:
         module = importlib.import_module(f"formation_gym.envs.formation.{config.env_id}")
-        return module.parallel_env(**env_kwargs(config))
-    return gym.make(config.env_id, **env_kwargs(config))
+        return module.parallel_env(**config.env_kwargs)
+    return gym.make(config.env_id, **config.env_kwargs)
 
 
 def make_vec_env(config: TrainConfig) -> VecEnv:

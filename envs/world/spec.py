@@ -245,12 +245,7 @@ def world_spec_from_mapping(document: Any) -> WorldSpec:
     obstacles = document.get("obstacles", [])
     if not isinstance(obstacles, list):
         raise WorldSpecError("obstacles", obstacles, "must be a list")
-    wind = document.get("wind", {})
-    if not isinstance(wind, Mapping):
-        raise WorldSpecError("wind", wind, "must be a mapping")
-    wind_keys = {item.name for item in dataclasses.fields(WindSpec)}
-    if set(wind) - wind_keys:
-        raise WorldSpecError(f"wind.{sorted(set(wind) - wind_keys)[0]}", wind, f"unknown key (known: {sorted(wind_keys)})")
+    wind = wind_spec_from_mapping(document.get("wind", {}))
     ground = document.get("ground", True)
     if not isinstance(ground, bool):
         raise WorldSpecError("ground", ground, "must be true or false")
@@ -261,6 +256,21 @@ def world_spec_from_mapping(document: Any) -> WorldSpec:
         obstacles=tuple(_obstacle_from_mapping(index, entry) for index, entry in enumerate(obstacles)),
         ground=ground,
         effects=parse_effects(effects),
-        wind=WindSpec(**wind),
+        wind=wind,
         air_density=document.get("air_density", AIR_DENSITY),
     )
+
+
+def wind_spec_from_mapping(document: object) -> WindSpec:
+    """A :class:`WindSpec` from a mapping (a YAML ``wind`` section, an env or suite argument).
+
+    Raises:
+        WorldSpecError: The document is not a mapping or has an unknown key (the values are checked by WindSpec).
+    """
+    if not isinstance(document, Mapping):
+        raise WorldSpecError("wind", document, "must be a mapping")
+    known = {field.name for field in dataclasses.fields(WindSpec)}
+    unknown = sorted(set(document) - known)
+    if unknown:
+        raise WorldSpecError(f"wind.{unknown[0]}", dict(document), f"unknown key (known: {sorted(known)})")
+    return WindSpec(**document)

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import gymnasium as gym
 import importlib
+import numpy as np
 import pytest
 
 import formation_gym  # noqa: F401
+from formation_gym.baselines.catalog import RL_BASELINES
 from formation_gym.baselines.planner_policy import PlannerPolicy
 from formation_gym.baselines.registry import BASELINES, baseline_spec, load_policy, make_baseline, parse_options
 from formation_gym.errors import ConfigError, PlannerOptionError, UnknownBaselineError
@@ -16,7 +18,8 @@ from formation_gym.planners.base import PLANNERS
 def test_every_reference_planner_has_a_baseline_with_known_env_ids():
     assert set(PLANNERS) <= set(BASELINES)
     for spec in BASELINES.values():
-        assert spec.action_type == "trajectory" and spec.env_ids
+        assert spec.env_ids
+        assert spec.action_type == "trajectory" or spec.name in RL_BASELINES
         for env_id in spec.env_ids:
             if "/" in env_id:
                 assert env_id in gym.registry
@@ -29,6 +32,22 @@ def test_obstacle_blind_polynomials_do_not_claim_obstacle_tasks():
         assert "formation_gym/Obstacles-v0" not in BASELINES[name].env_ids
         assert "formation_swap_v0" not in BASELINES[name].env_ids
     assert "formation_swap_v0" in BASELINES["irrtoptacc"].env_ids and "formation_swap_v0" in BASELINES["optacc"].env_ids
+
+
+def test_shipped_rl_policies_load_with_the_action_type_they_were_trained_with():
+    # Arrange / Act
+    specs = {name: BASELINES[name] for name in RL_BASELINES}
+    # Assert: the sidecar's action type and env, and a policy that acts on that env's observation
+    assert {name: spec.action_type for name, spec in specs.items()} == {
+        "ppo_hover": "position", "ppo_hover_velocity": "velocity", "ppo_formation_swap": "velocity",
+    }
+    env = gym.make("formation_gym/Hover-v0", action_type="velocity")
+    observation, info = env.reset(seed=0)
+    policy = make_baseline("ppo_hover_velocity")
+    policy.reset(env, observation, info)
+    action = policy.act(observation, info)
+    assert env.action_space.contains(np.asarray(action, dtype=np.float32))
+    env.close()
 
 
 def test_unknown_baseline_is_a_config_error_listing_the_known_names():

@@ -60,3 +60,12 @@ def test_a_committed_formation_row_reproduces_bit_for_bit() -> None:
     outcome = reproduce(row)
     assert outcome.task_hash_matches, "the task, mission, energy model or ABI changed since the row was flown"
     assert outcome.differences == ()
+
+
+def test_a_committed_rl_row_reproduces_bit_for_bit() -> None:
+    (row,) = [row for row in read_rows(RESULTS_DIR / "formation_swap_rl.jsonl")
+              if row.policy == "ppo_formation_swap" and row.seed == 1]
+    assert row.env_kwargs["action_type"] == "velocity"  # the suite leaves it open: the policy's own was flown
+    outcome = reproduce(row)
+    assert outcome.task_hash_matches, "the task, mission, energy model or ABI changed since the row was flown"
+    assert outcome.differences == ()

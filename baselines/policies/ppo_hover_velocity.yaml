@@ -1,0 +1,31 @@
+name: ppo_hover_velocity
+env_id: formation_gym/Hover-v0
+algo: PPO
+env_kwargs:
+  action_type: velocity
+  effects:
+  - body_drag
+  - wind
+  wind:
+    turbulence_intensity:
+    - 0.5
+    - 0.5
+    - 0.2
+policy: MlpPolicy
+hyperparameters:
+  n_steps: 512
+  batch_size: 256
+  learning_rate: 0.0003
+  gamma: 0.99
+  policy_kwargs:
+    log_std_init: -1.0
+total_timesteps: 1000000
+seed: 0
+n_envs: 4
+eval:
+  every_steps: 20480
+  episodes: 20
+  success_threshold: 0.8
+  stop_when_solved: true
+steps: 184320
+success_rate: 1.0
