@@ -5,8 +5,8 @@
 
 #define RAW_WIDTH 22
 #define PACKED_WIDTH 24
-#define GROUND_EFFECT_MIN_HEIGHT_RADII 0.5 /* aero.py */
-#define WAKE_SPREADING_RATE 0.1             /* aero.py */
+#define GROUND_EFFECT_MIN_HEIGHT_RADII 0.5 /* the ground-effect cap: a hub height of R/2 */
+#define WAKE_SPREADING_RATE 0.1             /* wake radius growth per metre below the source */
 #define PI 3.14159265358979323846
 
 void fgw_thrusts(const fgw_rotor_params *params, int n, const double *speeds, const double *factor, double *thrusts) {

@@ -1,5 +1,6 @@
-/* Per-substep arithmetic of the physics world for n identical quads (envs/world/world.py, rotors.py, aero.py,
- * wind.py): motor lag, thrust, ground effect, the body wrench, drag, downwash, Dryden wind, state packing.
+/* Per-substep arithmetic of the physics world for n identical quads (envs/world/world.py, rotors.py, wind.py;
+ * world.py documents the effect models): motor lag, thrust, ground effect, the body wrench, drag, downwash,
+ * Dryden wind, state packing.
  * Both backends use it: the analytic one through ctypes, pybullet through the C tick loop (loop/).
  *
  * SI units; world ENU, body FLU; quaternions [x, y, z, w] body -> world. Arrays are row-major
@@ -77,7 +78,7 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
                        const double *air, double *speeds, double *thrusts, double *force, double *torque);
 
 /* The local air velocity at each vehicle (n x 3, world ENU): wind (3, NULL for none) plus the downwash of the
- * others' wakes (when on) from their positions and thrusts (aero.py downwash_velocity). */
+ * others' wakes (when on) from their positions and thrusts (world.py documents the wake model). */
 void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const double *thrusts, const double *wind,
                       double *air);
 
