@@ -13,8 +13,6 @@ The world that owns the loop owns every buffer it writes.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 import pybullet
 
@@ -30,19 +28,6 @@ KIND_OF_CODE = {code: kind for kind, code in KIND_CODES.items()}
 #: One side of a contact seen in a substep, as the loop reports it: (tick of the run, vehicle, kind code of
 #: :data:`KIND_CODES`, other index (-1 for the ground), the vehicle's speed just before that substep, m/s).
 Contact = tuple[int, int, int, int, float]
-
-
-class LoopResult(NamedTuple):
-    """What a run flew: ``ticks`` whole ticks; the flat index of a non-finite rotor command or -1; the vehicle
-    whose observer (energy) input was not finite or -1; the contacts seen, as the C loop reports them
-    (:data:`Contact`; :func:`collision_events` turns them into events); the least distance between two
-    vehicle centres at the ends of the ticks flown, m (inf for one vehicle)."""
-
-    ticks: int
-    bad_command: int
-    bad_observer: int
-    events: list[Contact]
-    min_separation_m: float
 
 
 def collision_events(contacts: list[Contact]) -> list[tuple[int, CollisionEvent]]:
@@ -110,7 +95,14 @@ class BulletLoop:
             moving_air, state_every_substep, tuple(_address(array) for array in buffers), wind_addresses,
             (float(reach), bool(ground), _address(boxes) if len(boxes) else None, len(boxes)),
         )
-        self._run = self._loop.run
+        self.run = self._loop.run
+        """``run(ticks, commands, noise) -> (ticks flown, bad command, bad observer, contacts, least separation)``:
+        fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64; the hooks stay idle), or
+        the closed loop (controller and observer) when ``None``; ``noise`` holds the wind filter's
+        ticks * substeps * 3 unit normals. It returns the whole ticks flown, the flat index of a non-finite
+        command or -1, the vehicle whose observer input was not finite or -1, the :data:`Contact` list, and the
+        least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle). The C
+        method itself: a step crosses no Python frame here."""
         self._hooks: list[object] = []
 
     def set_controller(self, function: int, context: object, context_address: int, commands: np.ndarray) -> None:
@@ -129,9 +121,3 @@ class BulletLoop:
     def read(self) -> None:
         """The bodies' states into the raw and packed buffers (after a reset)."""
         self._loop.read()
-
-    def run(self, ticks: int, commands: np.ndarray | None, noise: np.ndarray | None) -> LoopResult:
-        """Fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64; the hooks stay idle),
-        or the closed loop (controller and observer) when ``None``; ``noise`` holds the wind filter's
-        ticks * substeps * 3 unit normals."""
-        return LoopResult._make(self._run(ticks, commands, noise))

@@ -41,6 +41,7 @@ class MotorBank:
         self.max_speed = frame.max_rotor_speed
         self.lag_gain = 1.0 - math.exp(-dt / frame.motor_time_constant)
         self.speeds = np.zeros((num_vehicles, 4))
+        self._shape = self.speeds.shape
         self.thrust = np.zeros((num_vehicles, 4))
         self._kernel = load_kernel()
         self._params = ctypes.pointer(RotorParams(self.lag_gain, self.max_speed, self.thrust_coefficient))
@@ -56,6 +57,8 @@ class MotorBank:
         Raises:
             ConfigError: If the shape is not (N, 4).
         """
+        if type(commands) is np.ndarray and commands.shape == self._shape and commands.dtype == np.float64 and commands.flags.c_contiguous:
+            return commands  # the common case, checked once
         if not isinstance(commands, np.ndarray) or commands.dtype != np.float64:
             commands = np.asarray(commands, dtype=float)
         if commands.shape != self.speeds.shape:

@@ -37,7 +37,7 @@ import numpy as np
 
 from formation_gym.envs.world.analytic_backend import AnalyticBackend
 from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, VELOCITY, Backend
-from formation_gym.envs.world.bullet_loop import KIND_CODES, BulletLoop, Contact, LoopResult, collision_events
+from formation_gym.envs.world.bullet_loop import KIND_CODES, BulletLoop, Contact, collision_events
 from formation_gym.envs.world.kernel import Model, RotorParams, address, load_kernel
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
 from formation_gym.envs.world.rotation import yaw_to_quaternion
@@ -258,10 +258,9 @@ class World:
         if ticks != 1 and (isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1):
             raise ConfigError("ticks", ticks, "must be an integer >= 1")
         if self._loop is not None:
-            result = self._loop.run(ticks, commands, self._noise(ticks) if self._turbulent else None)
-            if result.bad_command >= 0:
-                self._checked(result, commands)
-            contacts = result.events
+            _, bad_command, _, contacts, _ = self._loop.run(ticks, commands, self._noise(ticks) if self._turbulent else None)
+            if bad_command >= 0:
+                raise NonFiniteInputError("rotor_speed_commands", commands)
         else:
             contacts = [contact for tick in range(ticks) for contact in self._python_substeps(commands, tick)]
         self.time += ticks * self.dt
@@ -302,20 +301,15 @@ class World:
         """
         if self._loop is None:
             raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
-        result = self._checked(self._loop.run(ticks, None, self._noise(ticks)), None)
-        self.time += result.ticks * self.dt
-        seen = collision_events(result.events) if result.events else []
-        self.collisions = tuple(event for tick, event in seen if tick == result.ticks - 1)
+        flown, bad_command, bad_observer, contacts, least = self._loop.run(ticks, None, self._noise(ticks))
+        self.time += flown * self.dt
+        seen = collision_events(contacts) if contacts else []
+        self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
         self._publish()
-        return Flight(tuple(event for _, event in seen), result.ticks, result.min_separation_m)
-
-    def _checked(self, result: LoopResult, commands: np.ndarray | None) -> LoopResult:
-        if result.bad_command >= 0:
-            raise NonFiniteInputError("rotor_speed_commands", commands if commands is not None else result.bad_command)
-        if result.bad_observer >= 0:
-            self._publish()
-            raise NonFiniteInputError("rotor state (thrusts, speeds, airspeed) of vehicle", result.bad_observer)
-        return result
+        if bad_command >= 0 or bad_observer >= 0:
+            what = "rotor command of the controller" if bad_command >= 0 else "rotor state (thrusts, speeds, airspeed) of vehicle"
+            raise NonFiniteInputError(what, max(bad_command, bad_observer))
+        return Flight(tuple(event for _, event in seen), flown, least)
 
     def _noise(self, ticks: int) -> np.ndarray | None:
         """The wind filter's unit normals for ``ticks`` ticks (None without turbulence)."""
