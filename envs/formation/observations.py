@@ -164,4 +164,5 @@ class FormationLayout:
         """(N, size) float32 observations from the own blocks (N, D0) and the task features (N, F)."""
         matrix = np.concatenate([own, self.neighbour_features(position, velocity, distances), features], axis=1)
         low, high = self._bounds
-        return np.clip(matrix, low, high).astype(np.float32)
+        np.maximum(matrix, low, out=matrix)  # the ufuncs: cheaper than np.clip's dispatch on small arrays
+        return np.minimum(matrix, high, out=matrix).astype(np.float32)

@@ -158,9 +158,9 @@ class ActionCodec:
 
         ``arm`` rides along in the packet (the env sends ARM with the first action of an episode).
         """
-        kind, hover, fc = self.action_type, self.vehicle.hover_rotor_speed, self.controller
+        kind, fc = self.action_type, self.controller
         if kind is ActionType.ROTOR_SPEEDS:
-            speeds = _hover_centred(action, 0.0, hover, self.vehicle.airframe.max_rotor_speed)
+            speeds = _hover_centred(action, 0.0, self.vehicle.hover_rotor_speed, self.vehicle.airframe.max_rotor_speed)
             fc.command(Mode.DIRECT_MOTORS, arm=arm, rotor_speeds=speeds)
         elif kind is ActionType.THRUST_MOMENTS:
             speeds = self.mix(self.thrust(action[:, 0]), action[:, 1:4] * self.max_moments)

@@ -145,7 +145,9 @@ class ObservationLayout:
             features[:] = self._no_obstacle_features
         out[:, -1] = soc
         low, high = self._clip_bounds
-        return np.clip(out, low, high, out=out).astype(np.float32)
+        # The ufuncs themselves: np.clip's Python dispatch costs more than the clipping of 32 values.
+        np.maximum(out, low, out=out)
+        return np.minimum(out, high, out=out).astype(np.float32)
 
     def nearest(self, position: np.ndarray, obstacles: tuple[Obstacle, ...]) -> np.ndarray:
         """(4 K,) offsets to and distances of the nearest obstacle surface points within R."""
