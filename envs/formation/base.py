@@ -27,7 +27,7 @@ and P = ``collision_penalty``::
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -64,7 +64,7 @@ class FormationEnv(ParallelEnv):
         agent_hz: Agent decisions per second; must divide the controller's 250 Hz.
         substeps: Physics substeps per controller tick.
         effects: Aerodynamic effect names (``"all"`` for every one); downwash only by default.
-        wind: Wind for the ``wind`` effect (default: the task's).
+        wind: Wind for the ``wind`` effect, a WindSpec or a mapping of its fields (default: the task's).
         sensor_noise: Fly the controllers on noisy estimates (thesis avionics error levels).
         vehicle: Vehicle name or YAML path (every agent flies the same airframe).
         energy_model: Power model id ("momentum" or "bldc").
@@ -89,7 +89,7 @@ class FormationEnv(ParallelEnv):
         agent_hz: int = DEFAULT_AGENT_HZ,
         substeps: int = 1,
         effects: tuple[str, ...] | list[str] = DEFAULT_EFFECTS,
-        wind: WindSpec | None = None,
+        wind: WindSpec | Mapping[str, Any] | None = None,
         sensor_noise: bool = False,
         vehicle: str = "thesis_f450",
         energy_model: str = "momentum",

@@ -8,6 +8,7 @@ termination, ``info`` and rendering.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -39,7 +40,7 @@ class SingleUAVEnv(gym.Env):
         agent_hz: Agent decisions per second; must divide the controller's 250 Hz.
         substeps: Physics substeps per controller tick.
         effects: Aerodynamic effect names (``"all"`` for every one); none by default.
-        wind: Wind for the ``wind`` effect (default: the task's).
+        wind: Wind for the ``wind`` effect, a WindSpec or a mapping of its fields (default: the task's).
         sensor_noise: Fly the controller on a noisy estimate (thesis avionics error levels).
         vehicle: Vehicle name or YAML path.
         energy_model: Power model id ("momentum" or "bldc").
@@ -58,7 +59,7 @@ class SingleUAVEnv(gym.Env):
         agent_hz: int = DEFAULT_AGENT_HZ,
         substeps: int = 1,
         effects: tuple[str, ...] | list[str] = (),
-        wind: WindSpec | None = None,
+        wind: WindSpec | Mapping[str, Any] | None = None,
         sensor_noise: bool = False,
         vehicle: str = "thesis_f450",
         energy_model: str = "momentum",

@@ -73,3 +73,15 @@ def test_valid_world_document_round_trips():
     )
     assert len(spec.obstacles) == 2 and len(spec.effects) == 5
     assert spec.wind.mean == (1.0, 0.0, 0.0)
+
+
+def test_a_wind_mapping_becomes_a_wind_spec_and_an_unknown_key_is_named():
+    from formation_gym.envs.world.spec import wind_spec_from_mapping
+    from formation_gym.errors import WorldSpecError
+
+    spec = wind_spec_from_mapping({"mean": [3, 0, 0], "turbulence_intensity": [0.5, 0.5, 0.2]})
+    assert spec.mean == (3.0, 0.0, 0.0) and spec.turbulence_intensity == (0.5, 0.5, 0.2)
+    with pytest.raises(WorldSpecError, match="wind.gust"):
+        wind_spec_from_mapping({"gust": 1.0})
+    with pytest.raises(WorldSpecError, match="must be a mapping"):
+        wind_spec_from_mapping([1.0, 2.0])
