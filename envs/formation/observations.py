@@ -31,7 +31,6 @@ Every component is clipped into the space's bounds.
 from __future__ import annotations
 
 import dataclasses
-import math
 import enum
 import functools
 

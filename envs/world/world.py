@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from formation_gym.envs.world.analytic_backend import AnalyticBackend
-from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, VELOCITY, Backend
+from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, VELOCITY, Backend, RigidBodyBackend
 from formation_gym.envs.world.bullet_loop import KIND_CODES, BulletLoop, Contact, collision_events
 from formation_gym.envs.world.kernel import Model, RotorParams, address, load_kernel
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
