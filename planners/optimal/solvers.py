@@ -122,12 +122,14 @@ def solve(
         return SolveOutcome(PlanStatus.SOLVER_ERROR, None, None, f"{solver.cvxpy_name}: {exc}", wall)
     wall = time.perf_counter() - start
     if solver is Solver.SCIP:
-        return _scip_outcome(problem, wall)
+        return _scip_outcome(problem, wall, time_limit_s)
     return _generic_outcome(problem, solver, wall)
 
 
-def _scip_outcome(problem: object, wall: float) -> SolveOutcome:
+def _scip_outcome(problem: object, wall: float, time_limit_s: float | None) -> SolveOutcome:
     stats = problem.solver_stats.extra_stats
+    if not isinstance(stats, dict) or "scip_status" not in stats or "model" not in stats:
+        return _scip_outcome_from_cvxpy_status(problem, wall, time_limit_s)
     scip_status = stats["scip_status"]
     model = stats["model"]
     has_solution = model.getNSols() > 0 and problem.value is not None and math.isfinite(problem.value)
@@ -143,6 +145,20 @@ def _scip_outcome(problem: object, wall: float) -> SolveOutcome:
             )
         return SolveOutcome(PlanStatus.TIME_LIMIT, None, None, "SCIP time limit before any incumbent", wall)
     return SolveOutcome(PlanStatus.SOLVER_ERROR, None, None, f"SCIP status {scip_status!r}", wall)
+
+
+def _scip_outcome_from_cvxpy_status(problem: object, wall: float, time_limit_s: float | None) -> SolveOutcome:
+    """SCIP's outcome from cvxpy's status alone. cvxpy before 1.8 (the newest on Python 3.10) hands out
+    neither SCIP's status nor its model and reports both SCIP's gap limit and its time limit as
+    ``optimal_inaccurate``; a solve that ended well before its time limit stopped at the gap limit, i.e.
+    optimal within the configured relative gap (whose attained value is then unknown)."""
+    import cvxpy as cp
+
+    value = problem.value
+    stopped_early = time_limit_s is None or wall < 0.9 * time_limit_s
+    if problem.status == cp.OPTIMAL_INACCURATE and value is not None and math.isfinite(value) and stopped_early:
+        return SolveOutcome(PlanStatus.OPTIMAL, float(value), None, "", wall)
+    return _generic_outcome(problem, Solver.SCIP, wall)
 
 
 def _generic_outcome(problem: object, solver: Solver, wall: float) -> SolveOutcome:

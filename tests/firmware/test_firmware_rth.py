@@ -26,7 +26,7 @@ def test_firmware_rth_after_mid_mission_link_loss_lands_at_home(f450, plant_modu
     top = log["position"][failsafe_at:, 0, 2].max()
     assert abs(top - (scenario.HOME[2] + controller.settings.rth_climb_height)) < 0.1
     final = Status(int(status[-1]))
-    assert {Status.RTH_COMPLETE, Status.LANDED, Status.FAILSAFE} <= set(final) and Status.ARMED not in final
+    assert all(flag in final for flag in (Status.RTH_COMPLETE, Status.LANDED, Status.FAILSAFE)) and Status.ARMED not in final
     assert int(controller.outputs["mode"][0]) == Mode.RETURN_TO_HOME
     assert np.linalg.norm(plant.position[0, :2] - scenario.HOME[:2]) < scenario.LANDING_RADIUS_M
     assert plant.position[0, 2] == 0.0

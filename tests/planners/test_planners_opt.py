@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.metadata
+
 import numpy as np
 import pytest
 
@@ -17,13 +19,20 @@ THESIS_OBJECTIVE = {1.0: 5.996, 0.5: 10.728}
 RELATIVE_TOLERANCE = 1e-3
 
 
+#: cvxpy 1.8 and newer return SCIP's model, and with it the attained gap.
+SCIP_GAP_REPORTED = tuple(int(part) for part in importlib.metadata.version("cvxpy").split(".")[:2]) >= (1, 8)
+
+
 @pytest.mark.parametrize("dt", [1.0, 0.5])
 def test_optacc_reproduces_the_thesis_scenario(dt: float) -> None:
     plan = make_planner("optacc").plan(thesis_scenario(dt))
     assert plan.status is PlanStatus.OPTIMAL, plan.reason
     assert plan.verification is not None and plan.verification.ok
     assert plan.objective == pytest.approx(THESIS_OBJECTIVE[dt], rel=RELATIVE_TOLERANCE)
-    assert plan.gap is not None and plan.gap <= 1e-4
+    if SCIP_GAP_REPORTED:
+        assert plan.gap is not None and plan.gap <= 1e-4
+    else:  # cvxpy < 1.8 (Python 3.10) hands out no SCIP model: the gap is unknown, not made up
+        assert plan.gap is None
 
 
 def test_thesis_big_m_gives_the_same_optimum() -> None:
