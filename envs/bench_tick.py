@@ -21,7 +21,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from formation_gym.benchmarking import Better, BenchRecord, emit, rate_samples
+from formation_gym.benchmarking import Better, BenchRecord, emit, interleaved_rates, rate_samples
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
 from formation_gym.envs.world.bench import _RawClient
 from formation_gym.firmware import ArmRequest, Mode
@@ -60,8 +60,6 @@ def _microseconds(case: str, action: Callable[[], object], steps: int, repeats: 
 def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
     """All cases for a fleet of ``count`` quads."""
     raw = _RawClient(load_vehicle(), count)
-    limit = BenchRecord(BENCH, f"limit_{count}quad", "steps/s", rate_samples(lambda: raw.minimal_steps(steps), count=steps, repeats=repeats))
-    raw.close()
     stack = _hovering_stack(count)
     try:
         def agent_step() -> None:
@@ -69,7 +67,12 @@ def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
             stack.run(TICKS_PER_RUN)
 
         runs = steps // TICKS_PER_RUN
-        ticks = rate_samples(_repeat(agent_step, runs), count=runs * TICKS_PER_RUN, repeats=repeats)
+        rates = interleaved_rates(
+            {"limit": (lambda: raw.minimal_steps(steps), steps), "tick": (_repeat(agent_step, runs), runs * TICKS_PER_RUN)},
+            repeats=repeats,
+        )
+        limit = BenchRecord(BENCH, f"limit_{count}quad", "steps/s", rates["limit"])
+        ticks = rates["tick"]
         tick = BenchRecord(
             BENCH, f"tick_{count}quad", "ticks/s", ticks,
             extra={"real_time_factor": round(float(np.median(ticks)) * stack.dt, 2)},
@@ -82,6 +85,7 @@ def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
         hover = np.full((count, 4), stack.vehicle.hover_rotor_speed)  # as in ``bench physics``: no drift, no contacts
         parts.append(_microseconds(f"world_step_{count}quad", lambda: stack.world.step(hover), steps, repeats))
     finally:
+        raw.close()
         stack.close()
     return [limit, tick, *parts]
 

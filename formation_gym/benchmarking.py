@@ -13,7 +13,7 @@ import dataclasses
 import json
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from enum import Enum
 
 
@@ -89,6 +89,24 @@ def time_repeats(action: Callable[[], object], *, repeats: int, warmup: int = 1)
 def rate_samples(action: Callable[[], object], *, count: int, repeats: int) -> tuple[float, ...]:
     """Throughput of ``action`` (which does ``count`` operations), operations per second, per repeat."""
     return tuple(count / seconds for seconds in time_repeats(action, repeats=repeats))
+
+
+def interleaved_rates(
+    actions: Mapping[str, tuple[Callable[[], object], int]], *, repeats: int
+) -> dict[str, tuple[float, ...]]:
+    """Throughput of each ``name: (action, count)`` (the action does ``count`` operations), operations per
+    second, with the repeats interleaved: repeat r times every action once before repeat r + 1 starts. On
+    a shared machine whose speed drifts, a case and its reference are then measured under the same
+    conditions. One untimed call of each action first."""
+    for action, _ in actions.values():
+        action()
+    samples: dict[str, list[float]] = {name: [] for name in actions}
+    for _ in range(repeats):
+        for name, (action, count) in actions.items():
+            start = time.perf_counter()
+            action()
+            samples[name].append(count / (time.perf_counter() - start))
+    return {name: tuple(values) for name, values in samples.items()}
 
 
 def emit(records: list[BenchRecord]) -> None:

@@ -7,8 +7,8 @@ Cases (the flight stack, firmware and energy are always on):
   (simulated s per wall s) in ``real_time_factor``;
 * ``reset``: ms per ``reset(seed=...)``;
 * reference ``limit_1quad``: the raw pybullet limit (stepSimulation plus the minimal
-  per-quad calls) at the 250 Hz tick, as a real-time factor, measured in the same run;
-  ``ratio`` is our real-time factor over the limit's.
+  per-quad calls) at the 250 Hz tick, as a real-time factor, timed interleaved with the env cases
+  (repeat by repeat); ``ratio`` is our real-time factor over the limit's.
 
 ``hover_25hz_rtf`` also carries ``gpd_rtf``, gym-pybullet-drones' HoverAviary as published
 (REFERENCES.md: 4,532 env steps/s at 30 Hz, RTF 151), ``gpd_rtf_scaled``, that figure scaled to
@@ -21,17 +21,21 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 
 import gymnasium as gym
 import numpy as np
 
 import formation_gym  # noqa: F401  (registers the ids)
-from formation_gym.benchmarking import Better, BenchRecord, emit, published_scaled, rate_samples, time_repeats
+from formation_gym.benchmarking import Better, BenchRecord, emit, interleaved_rates, published_scaled, time_repeats
 from formation_gym.envs.world.bench import _RawClient
 from formation_gym.vehicles import load_vehicle
 
 BENCH = "env"
 TICK_S = 0.004
+
+#: Agent rates measured, Hz: the default and twice it.
+AGENT_RATES = (25, 50)
 
 #: gym-pybullet-drones HoverAviary's published real-time factor (REFERENCES.md: 4,532 env steps/s at 30 Hz).
 GPD_HOVER_RTF = 4532.0 / 30.0
@@ -54,27 +58,31 @@ def _steps(env: gym.Env, count: int) -> None:
 def main(args: argparse.Namespace) -> int:
     """Print the env bench as JSON lines."""
     steps = 100 if args.quick else 1000
-    raw = _RawClient(load_vehicle(), 1)
     ticks = 10 * steps
-    limit_rates = rate_samples(lambda: raw.minimal_steps(ticks), count=ticks, repeats=args.repeats)
-    raw.close()
-    limit = BenchRecord(BENCH, "limit_1quad", "real_time_factor", tuple(rate * TICK_S for rate in limit_rates))
-    records = [limit]
-    for agent_hz in (25, 50):
-        env = gym.make("formation_gym/Hover-v0", agent_hz=agent_hz)
-        rates = rate_samples(lambda: _steps(env, steps), count=steps, repeats=args.repeats)
-        rtf = tuple(rate / agent_hz for rate in rates)
-        speed = BenchRecord(BENCH, f"hover_{agent_hz}hz", "steps/s", rates, extra={"real_time_factor": round(float(np.median(rtf)), 2)})
-        factor = BenchRecord(BENCH, f"hover_{agent_hz}hz_rtf", "real_time_factor", rtf).compared_to(limit)
+    raw = _RawClient(load_vehicle(), 1)
+    envs = {agent_hz: gym.make("formation_gym/Hover-v0", agent_hz=agent_hz) for agent_hz in AGENT_RATES}
+    try:
+        cases = {"limit_1quad": (lambda: raw.minimal_steps(ticks), ticks)}
+        cases |= {f"hover_{hz}hz": (functools.partial(_steps, env, steps), steps) for hz, env in envs.items()}
+        rates = interleaved_rates(cases, repeats=args.repeats)
+        limit = BenchRecord(BENCH, "limit_1quad", "real_time_factor", tuple(rate * TICK_S for rate in rates["limit_1quad"]))
+        records = [limit]
         gpd_scaled = published_scaled(GPD_HOVER_RTF, limit.median / TICK_S)
-        factor = dataclasses.replace(factor, extra={
-            "gpd_rtf": round(GPD_HOVER_RTF, 1), "gpd_rtf_scaled": round(gpd_scaled, 1),
-            "rtf_over_gpd_scaled": round(factor.median / gpd_scaled, 3),
-        })
-        records += [speed, factor]
-        if agent_hz == 25:
-            resets = tuple(1e3 * s for s in time_repeats(lambda: env.reset(seed=1), repeats=max(args.repeats, 5)))
-            records.append(BenchRecord(BENCH, "reset", "ms", resets, better=Better.LOWER))
-        env.close()
+        for agent_hz, env in envs.items():
+            steps_per_s = rates[f"hover_{agent_hz}hz"]
+            rtf = tuple(rate / agent_hz for rate in steps_per_s)
+            speed = BenchRecord(BENCH, f"hover_{agent_hz}hz", "steps/s", steps_per_s, extra={"real_time_factor": round(float(np.median(rtf)), 2)})
+            factor = BenchRecord(BENCH, f"hover_{agent_hz}hz_rtf", "real_time_factor", rtf).compared_to(limit)
+            factor = dataclasses.replace(factor, extra={
+                "gpd_rtf": round(GPD_HOVER_RTF, 1), "gpd_rtf_scaled": round(gpd_scaled, 1),
+                "rtf_over_gpd_scaled": round(factor.median / gpd_scaled, 3),
+            })
+            records += [speed, factor]
+        resets = tuple(1e3 * s for s in time_repeats(lambda: envs[25].reset(seed=1), repeats=max(args.repeats, 5)))
+        records.append(BenchRecord(BENCH, "reset", "ms", resets, better=Better.LOWER))
+    finally:
+        raw.close()
+        for env in envs.values():
+            env.close()
     emit(records)
     return 0

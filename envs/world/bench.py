@@ -7,7 +7,8 @@ Cases, each for 1, 4 and 8 quads:
   and ground: what any pybullet env can at best reach.
 * ``stepsim_<N>quad``: ``stepSimulation()`` alone.
 * ``world_<N>quad_effects_off`` / ``_effects_all``: :meth:`World.step` with
-  the rotors at hover speed, one call per step; ``ratio`` is ours / limit.
+  the rotors at hover speed, one call per step; ``ratio`` is ours / limit (the limit and these
+  cases are timed interleaved, repeat by repeat, so a drifting machine affects both alike).
 * ``world_<N>quad_effects_off_held10`` / ``_effects_all_held10``: the same with the commands held
   over 10 steps per call (``World.step(commands, ticks=10)``, what an env at 25 Hz does), steps/s.
 * ``reset_<N>quad``: :meth:`World.reset`, against ``reset_by_reload_<N>quad``
@@ -17,11 +18,12 @@ Cases, each for 1, 4 and 8 quads:
 from __future__ import annotations
 
 import argparse
+import functools
 
 import numpy as np
 import pybullet
 
-from formation_gym.benchmarking import Better, BenchRecord, emit, rate_samples, time_repeats
+from formation_gym.benchmarking import Better, BenchRecord, emit, interleaved_rates, rate_samples, time_repeats
 from formation_gym.envs.world.spec import ALL_EFFECTS, WorldSpec
 from formation_gym.envs.world.urdf import vehicle_urdf_path
 from formation_gym.envs.world.world import DEFAULT_DT, World
@@ -89,27 +91,32 @@ def _world_steps(world: World, steps: int, ticks: int) -> None:
 
 
 def fleet_records(vehicle: VehicleParams, count: int, steps: int, repeats: int) -> list[BenchRecord]:
-    """All cases for a fleet of ``count`` quads."""
+    """All cases for a fleet of ``count`` quads; the limit and the world cases are timed interleaved."""
     raw = _RawClient(vehicle, count)
-    bare = BenchRecord(BENCH, f"stepsim_{count}quad", "steps/s", rate_samples(lambda: raw.bare_steps(steps), count=steps, repeats=repeats))
-    limit = BenchRecord(BENCH, f"limit_{count}quad", "steps/s", rate_samples(lambda: raw.minimal_steps(steps), count=steps, repeats=repeats))
-    reload_samples = tuple(1e3 * s for s in time_repeats(raw.reload, repeats=repeats))
-    raw.close()
-    reload = BenchRecord(BENCH, f"reset_by_reload_{count}quad", "ms", reload_samples, better=Better.LOWER)
-    records = [limit, bare]
-    for label, effects in (("effects_off", frozenset()), ("effects_all", ALL_EFFECTS)):
-        with World(vehicle, num_vehicles=count, spec=WorldSpec(effects=effects)) as world:
+    worlds = {label: World(vehicle, num_vehicles=count, spec=WorldSpec(effects=effects))
+              for label, effects in (("effects_off", frozenset()), ("effects_all", ALL_EFFECTS))}
+    try:
+        for world in worlds.values():
             world.reset(_start_positions(count), hover=True, seed=0)
+        cases = {f"limit_{count}quad": (lambda: raw.minimal_steps(steps), steps)}
+        for label, world in worlds.items():
             for ticks, suffix in ((1, ""), (HELD_TICKS, f"_held{HELD_TICKS}")):
-                world.reset(_start_positions(count), hover=True, seed=0)
-                samples = rate_samples(lambda: _world_steps(world, steps, ticks), count=steps, repeats=repeats)
-                records.append(BenchRecord(BENCH, f"world_{count}quad_{label}{suffix}", "steps/s", samples).compared_to(limit))
-            if label == "effects_off":
-                positions = _start_positions(count)
-                reset_samples = tuple(1e3 * s for s in time_repeats(lambda: world.reset(positions, hover=True), repeats=repeats))
-                reset = BenchRecord(BENCH, f"reset_{count}quad", "ms", reset_samples, better=Better.LOWER)
-    records += [reset.compared_to(reload), reload]
-    return records
+                cases[f"world_{count}quad_{label}{suffix}"] = (functools.partial(_world_steps, world, steps, ticks), steps)
+        rates = interleaved_rates(cases, repeats=repeats)
+        limit = BenchRecord(BENCH, f"limit_{count}quad", "steps/s", rates.pop(f"limit_{count}quad"))
+        bare = BenchRecord(BENCH, f"stepsim_{count}quad", "steps/s", rate_samples(lambda: raw.bare_steps(steps), count=steps, repeats=repeats))
+        records = [limit, bare] + [BenchRecord(BENCH, case, "steps/s", samples).compared_to(limit) for case, samples in rates.items()]
+        positions = _start_positions(count)
+        world = worlds["effects_off"]
+        reset_samples = tuple(1e3 * s for s in time_repeats(lambda: world.reset(positions, hover=True), repeats=repeats))
+        reload_samples = tuple(1e3 * s for s in time_repeats(raw.reload, repeats=repeats))
+    finally:
+        raw.close()
+        for world in worlds.values():
+            world.close()
+    reload = BenchRecord(BENCH, f"reset_by_reload_{count}quad", "ms", reload_samples, better=Better.LOWER)
+    reset = BenchRecord(BENCH, f"reset_{count}quad", "ms", reset_samples, better=Better.LOWER)
+    return [*records, reset.compared_to(reload), reload]
 
 
 def main(args: argparse.Namespace) -> int:
