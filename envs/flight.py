@@ -19,21 +19,20 @@ other configurations step the same C functions from Python, tick by tick.
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
+import math
 from collections.abc import Iterable, Mapping
 
 import numpy as np
-
-import ctypes
-import math
 
 from formation_gym.envs.energy import DEFAULT_ENERGY_MODEL, EnergyMeter, EnergyModelId, make_energy_model
 from formation_gym.envs.energy.kernel import load_kernel as load_energy_kernel
 from formation_gym.envs.sensors import NoisyEstimator, SensorSuite
 from formation_gym.envs.world import Backend, CollisionEvent, VehicleStates, WindSpec, World, WorldSpec, parse_effects
-from formation_gym.errors import ConfigError
 from formation_gym.envs.world.spec import wind_spec_from_mapping
 from formation_gym.envs.world.states import PACKED_WIDTH
+from formation_gym.errors import ConfigError
 from formation_gym.firmware import FlightController, GainSet, Status
 from formation_gym.firmware.library import load_library as load_firmware
 from formation_gym.native import function_address

@@ -119,5 +119,5 @@ class BulletLoop:
         self._loop.set_observer(function, context_address)
 
     def read(self) -> None:
-        """The bodies' states into the raw and packed buffers (after a reset)."""
+        """The bodies' states into the raw buffer (after a reset)."""
         self._loop.read()

@@ -66,7 +66,6 @@ class Wind(ctypes.Structure):
 _P = ctypes.c_void_p
 _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fgw_thrusts": (None, [ctypes.POINTER(RotorParams), ctypes.c_int, _P, _P, _P]),
-    "fgw_rotor_step": (ctypes.c_int, [ctypes.POINTER(RotorParams), ctypes.c_int, _P, ctypes.c_ssize_t, _P, _P, _P]),
     "fgw_pack_states": (None, [ctypes.c_int, _P, _P, _P, _P, _P]),
     "fgw_ground_factor": (None, [ctypes.POINTER(Model), ctypes.c_int, _P, _P]),
     "fgw_substep_forces": (ctypes.c_int, [ctypes.POINTER(Model), ctypes.c_int, _P, _P, ctypes.c_ssize_t, _P, _P, _P, _P, _P]),

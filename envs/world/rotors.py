@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from formation_gym.envs.world.kernel import RotorParams, address, load_kernel
-from formation_gym.errors import ConfigError, NonFiniteInputError
+from formation_gym.errors import ConfigError
 from formation_gym.vehicles import VehicleParams
 
 
@@ -67,31 +67,9 @@ class MotorBank:
             commands = np.ascontiguousarray(commands)
         return commands
 
-    def step(self, commands: np.ndarray) -> np.ndarray:
-        """Advance the motors one step toward ``commands`` (N, 4) rad/s; returns the new speeds (N, 4).
-
-        Raises:
-            NonFiniteInputError: If any command is NaN or inf (nothing is changed).
-            ConfigError: If the shape is not (N, 4).
-        """
-        commands = self.check(commands)
-        bad = self._kernel.fgw_rotor_step(
-            self._params, self.num_vehicles, address(commands), commands.strides[0] // 8, None, self._speeds_p,
-            self._thrust_p,
-        )
-        if bad >= 0:
-            raise NonFiniteInputError("rotor_speed_commands", commands)
-        return self.speeds
-
     def update_thrust(self, factor: np.ndarray | None = None) -> None:
         """:attr:`thrust` from the current speeds (times ``factor`` (N, 4) when given)."""
         factor = None if factor is None else np.ascontiguousarray(factor, dtype=float)  # kept alive for the call
         self._kernel.fgw_thrusts(
             self._params, self.num_vehicles, self._speeds_p, None if factor is None else address(factor), self._thrust_p
         )
-
-    def thrusts(self) -> np.ndarray:
-        """Out-of-ground-effect thrust k_F w^2 of every rotor at the current speeds, (N, 4) N (a fresh array)."""
-        thrust = np.empty_like(self.speeds)
-        self._kernel.fgw_thrusts(self._params, self.num_vehicles, self._speeds_p, None, address(thrust))
-        return thrust

@@ -171,6 +171,7 @@ class World:
                 state_every_substep=self._state_every_substep, wind=wind, screen=(reach, self.spec.ground, boxes),
             )
         self._read_state()
+        self._refresh_air_and_rows()
         self._publish()
 
     def _kernel_model(self, effects: frozenset[AeroEffect]) -> Model:
@@ -282,12 +283,11 @@ class World:
         Raises:
             ConfigError: On the analytic backend (no C tick loop).
         """
-        if self._loop is None:
-            raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
+        loop = self._required_loop()
         if controller is not None:
-            self._loop.set_controller(*controller)
+            loop.set_controller(*controller)
         if observer is not None:
-            self._loop.set_observer(*observer)
+            loop.set_observer(*observer)
 
     def fly(self, ticks: int) -> Flight:
         """Fly ``ticks`` ticks under the attached controller (and observer) in one C call.
@@ -299,9 +299,7 @@ class World:
         Raises:
             NonFiniteInputError: The observer's input was not finite.
         """
-        if self._loop is None:
-            raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
-        flown, bad_command, bad_observer, contacts, least = self._loop.run(ticks, None, self._noise(ticks))
+        flown, bad_command, bad_observer, contacts, least = self._required_loop().run(ticks, None, self._noise(ticks))
         self.time += flown * self.dt
         seen = collision_events(contacts) if contacts else []
         self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
@@ -310,6 +308,11 @@ class World:
             what = "rotor command of the controller" if bad_command >= 0 else "rotor state (thrusts, speeds, airspeed) of vehicle"
             raise NonFiniteInputError(what, max(bad_command, bad_observer))
         return Flight(tuple(event for _, event in seen), flown, least)
+
+    def _required_loop(self) -> BulletLoop:
+        if self._loop is None:
+            raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
+        return self._loop
 
     def _noise(self, ticks: int) -> np.ndarray | None:
         """The wind filter's unit normals for ``ticks`` ticks (None without turbulence)."""
@@ -336,7 +339,7 @@ class World:
             if self._state_every_substep or substep == self.substeps - 1:
                 self.backend.read()
             if self._moving_air:
-                kernel.fgw_air_velocity(self._model_ref, count, pointers["raw"], pointers["thrust"], pointers["wind"] if self._wind_on else None, air_p)
+                self._update_air()
             contacts += [
                 (tick, vehicle, KIND_CODES[kind], other, float(speed_before[vehicle]))
                 for vehicle, kind, other in self.backend.contacts()
@@ -374,20 +377,24 @@ class World:
         return self._rotation.copy()
 
     def _read_state(self) -> None:
-        """The bodies' state into the raw rows (and the packed rows)."""
+        """The bodies' state into the raw rows."""
         if self._loop is not None:
             self._loop.read()
         else:
             self.backend.read()
-        self._refresh_air_and_rows()
 
     def _refresh_air_and_rows(self) -> None:
         if self._moving_air:
-            self._kernel.fgw_air_velocity(
-                self._model_ref, self.num_vehicles, self._pointers["raw"], self._pointers["thrust"],
-                self._pointers["wind"] if self._wind_on else None, self._pointers["air"],
-            )
+            self._update_air()
         self._pack_rows()
+
+    def _update_air(self) -> None:
+        """The air velocity at each vehicle (wind + downwash) from the last read and the current thrusts."""
+        pointers = self._pointers
+        self._kernel.fgw_air_velocity(
+            self._model_ref, self.num_vehicles, pointers["raw"], pointers["thrust"],
+            pointers["wind"] if self._wind_on else None, pointers["air"],
+        )
 
     def _pack_rows(self) -> None:
         """The state rows (body-frame rates and airspeed, rotor speeds and thrusts) from the last read."""

@@ -235,8 +235,7 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
         return -1;
     }
     if (self->moving_air) {
-        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity,
-                         self->air);
+        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity, self->air);
     }
     return contact_possible(self) ? collect_contacts(self, tick, events) : 0;
 }
@@ -367,8 +366,7 @@ static PyObject *Loop_read(Loop *self, PyObject *Py_UNUSED(ignored)) {
         return NULL;
     }
     if (self->moving_air) {
-        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity,
-                         self->air);
+        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity, self->air);
     }
     pack(self);
     Py_RETURN_NONE;
@@ -511,7 +509,7 @@ static void Loop_dealloc(Loop *self) {
 
 static PyMethodDef Loop_methods[] = {
     {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL, "Fly ticks: (ticks flown, bad command, bad observer, events)."},
-    {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw and packed rows."},
+    {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw rows."},
     {"set_controller", (PyCFunction)Loop_set_controller, METH_VARARGS, "Set or remove the controller hook."},
     {"set_observer", (PyCFunction)Loop_set_observer, METH_VARARGS, "Set or remove the per-tick observer hook."},
     {NULL, NULL, 0, NULL},

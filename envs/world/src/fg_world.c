@@ -18,8 +18,8 @@ void fgw_thrusts(const fgw_rotor_params *params, int n, const double *speeds, co
     }
 }
 
-int fgw_rotor_step(const fgw_rotor_params *params, int n, const double *commands, ptrdiff_t row_stride,
-                   const double *factor, double *speeds, double *thrusts) {
+/* The flat index of the first non-finite command of n vehicles, or -1. */
+static int first_non_finite(int n, const double *commands, ptrdiff_t row_stride) {
     for (int i = 0; i < n; ++i) {
         for (int j = 0; j < 4; ++j) {
             if (!isfinite(commands[i * row_stride + j])) {
@@ -27,17 +27,19 @@ int fgw_rotor_step(const fgw_rotor_params *params, int n, const double *commands
             }
         }
     }
-    for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < 4; ++j) {
-            double target = commands[i * row_stride + j];
-            target = target > 0.0 ? target : 0.0;
-            target = target < params->max_rotor_speed ? target : params->max_rotor_speed;
-            double *w = speeds + 4 * i + j;
-            *w += (target - *w) * params->lag_gain;
-        }
-    }
-    fgw_thrusts(params, n, speeds, factor, thrusts);
     return -1;
+}
+
+/* One motor step of a vehicle's four rotors toward finite commands clamped to [0, max]:
+ * w <- w + (clamp(w_cmd) - w) lag_gain, then their thrusts (fgw_thrusts, times factor unless NULL). */
+static void advance_motors(const fgw_rotor_params *params, const double *commands, const double *factor,
+                           double *speeds, double *thrusts) {
+    for (int j = 0; j < 4; ++j) {
+        double target = commands[j] > 0.0 ? commands[j] : 0.0;
+        target = target < params->max_rotor_speed ? target : params->max_rotor_speed;
+        speeds[j] += (target - speeds[j]) * params->lag_gain;
+    }
+    fgw_thrusts(params, 1, speeds, factor, thrusts);
 }
 
 /* out = R^T v for the row-major body -> world matrix R. */
@@ -83,12 +85,9 @@ void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double 
 
 int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
                        const double *air, double *speeds, double *thrusts, double *force, double *torque) {
-    for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < 4; ++j) {
-            if (!isfinite(commands[i * row_stride + j])) {
-                return 4 * i + j;
-            }
-        }
+    int bad = first_non_finite(n, commands, row_stride);
+    if (bad >= 0) {
+        return bad;
     }
     const double *m = model->thrust_to_wrench;
     for (int i = 0; i < n; ++i) {
@@ -96,8 +95,8 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
         if (model->ground_effect) {
             fgw_ground_factor(model, 1, raw + RAW_WIDTH * i, factor);
         }
-        fgw_rotor_step(&model->rotors, 1, commands + i * row_stride, row_stride,
-                       model->ground_effect ? factor : NULL, speeds + 4 * i, thrusts + 4 * i);
+        advance_motors(&model->rotors, commands + i * row_stride, model->ground_effect ? factor : NULL, speeds + 4 * i,
+                       thrusts + 4 * i);
         const double *t = thrusts + 4 * i;
         double wrench[4];
         for (int r = 0; r < 4; ++r) {

@@ -22,12 +22,6 @@ typedef struct {
  * speeds, factor, thrusts: n x 4. */
 void fgw_thrusts(const fgw_rotor_params *params, int n, const double *speeds, const double *factor, double *thrusts);
 
-/* One motor step toward the commands clamped to [0, max]: w <- w + (clamp(w_cmd) - w) lag_gain, then
- * fgw_thrusts. Row i of the commands starts at commands + i * row_stride (doubles).
- * Returns -1, or the flat index of the first non-finite command; then nothing is written. */
-int fgw_rotor_step(const fgw_rotor_params *params, int n, const double *commands, ptrdiff_t row_stride,
-                   const double *factor, double *speeds, double *thrusts);
-
 /* The packed vehicle states (n x 24, envs/world/states.py layout) from the backend rows
  * raw (n x 22: position, velocity, quaternion, world angular velocity, R row-major), the rotor
  * speeds and thrusts (n x 4) and the local air velocity air (n x 3 world, NULL for still air):
@@ -70,9 +64,10 @@ void fgw_wind_output(const fgw_wind *wind, const double *state, double *velocity
 /* Ground-effect thrust factors (n x 4) at the rows raw (Cheeseman-Bennett, capped at a hub height of R/2). */
 void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor);
 
-/* Before a rigid-body substep: the motors one step toward the commands (fgw_rotor_step, ground effect from the
- * rows raw when on), then the body force (n x 3: drag x, drag y, total thrust + drag z) and body torque (n x 3),
- * body FLU, with drag on the airspeed R^T (v - air) (air: n x 3 world, NULL for still air).
+/* Before a rigid-body substep: the motors one step toward the commands clamped to [0, max] (first-order lag,
+ * then fgw_thrusts with the ground effect from the rows raw when on), then the body force (n x 3: drag x,
+ * drag y, total thrust + drag z) and the body torque (n x 3), body FLU, with drag on the airspeed R^T (v - air)
+ * (air: n x 3 world, NULL for still air). Row i of the commands starts at commands + i * row_stride (doubles).
  * Returns -1, or the flat index of the first non-finite command; then nothing is written. */
 int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
                        const double *air, double *speeds, double *thrusts, double *force, double *torque);

@@ -1,4 +1,4 @@
-"""The world kernel (src/fg_world.c) through the classes that use it: motor lag, thrust, state packing."""
+"""The world kernel (src/fg_world.c) through the world: motor lag, thrust, state packing."""
 
 import math
 
@@ -6,40 +6,43 @@ import numpy as np
 import pybullet
 import pytest
 
-from formation_gym.envs.world import World
-from formation_gym.envs.world.rotors import MotorBank
+from formation_gym.envs.world import World, WorldSpec
 from formation_gym.errors import NonFiniteInputError
-from formation_gym.vehicles import load_vehicle
+
+
+def _hovering(count: int) -> World:
+    """``count`` vehicles in free air (no ground), rotors at hover speed."""
+    world = World(num_vehicles=count, spec=WorldSpec(ground=False))
+    world.reset(np.column_stack([np.arange(count, dtype=float), np.zeros(count), np.full(count, 10.0)]), hover=True)
+    return world
 
 
 def test_motor_lag_and_thrust_follow_the_first_order_formula():
-    vehicle = load_vehicle()
-    bank = MotorBank(vehicle, 2, 0.004)
-    bank.reset(300.0)
-    commands = np.array([[-5.0, 100.0, 500.0, 1e6], [300.0, 400.0, 200.0, 0.0]])
-    speeds = bank.step(commands)
+    with _hovering(2) as world:
+        vehicle, start = world.vehicle, world.vehicle.hover_rotor_speed
+        commands = np.array([[-5.0, 100.0, 500.0, 1e6], [300.0, 400.0, 200.0, 0.0]])
+        states = world.step(commands)
     target = np.clip(commands, 0.0, vehicle.airframe.max_rotor_speed)
     gain = 1.0 - math.exp(-0.004 / vehicle.airframe.motor_time_constant)
-    np.testing.assert_allclose(speeds, 300.0 + (target - 300.0) * gain, rtol=1e-15)
-    np.testing.assert_allclose(bank.thrusts(), vehicle.airframe.thrust_coefficient * speeds**2, rtol=1e-15)
-    np.testing.assert_array_equal(bank.thrust, bank.thrusts())
+    np.testing.assert_allclose(states.rotor_speeds, start + (target - start) * gain, rtol=1e-15)
+    np.testing.assert_array_equal(states.rotor_thrusts, vehicle.airframe.thrust_coefficient * states.rotor_speeds * states.rotor_speeds)
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_a_non_finite_command_changes_nothing(bad):
-    bank = MotorBank(load_vehicle(), 2, 0.004)
-    bank.reset(300.0)
-    commands = np.full((2, 4), 400.0)
-    commands[1, 2] = bad
-    with pytest.raises(NonFiniteInputError):
-        bank.step(commands)
-    np.testing.assert_array_equal(bank.speeds, 300.0)
+    with _hovering(2) as world:
+        before = world.states
+        commands = np.full((2, 4), 400.0)
+        commands[1, 2] = bad
+        with pytest.raises(NonFiniteInputError):
+            world.step(commands)
+        np.testing.assert_array_equal(world.states.packed, before.packed)
 
 
 def test_strided_commands_are_read_row_by_row():
-    bank, reference = MotorBank(load_vehicle(), 3, 0.004), MotorBank(load_vehicle(), 3, 0.004)
     wide = np.arange(3 * 7, dtype=float).reshape(3, 7) * 50.0
-    np.testing.assert_array_equal(bank.step(wide[:, 2:6]), reference.step(np.ascontiguousarray(wide[:, 2:6])))
+    with _hovering(3) as strided, _hovering(3) as contiguous:
+        np.testing.assert_array_equal(strided.step(wide[:, 2:6]).packed, contiguous.step(np.ascontiguousarray(wide[:, 2:6])).packed)
 
 
 def test_packed_states_are_the_body_frame_rates_and_airspeed():
@@ -54,4 +57,5 @@ def test_packed_states_are_the_body_frame_rates_and_airspeed():
         np.testing.assert_allclose(np.einsum("nij,nj->ni", rotation, states.body_rates), angular_world, atol=1e-12)
         np.testing.assert_allclose(np.einsum("nji,nj->ni", rotation, states.velocity), states.airspeed_body, atol=1e-12)
         np.testing.assert_array_equal(states.rotor_speeds, world.motors.speeds)
-        np.testing.assert_array_equal(states.rotor_thrusts, world.motors.thrusts())
+        thrust_coefficient = world.vehicle.airframe.thrust_coefficient
+        np.testing.assert_array_equal(states.rotor_thrusts, thrust_coefficient * states.rotor_speeds * states.rotor_speeds)
