@@ -21,7 +21,7 @@ battery voltage (the current then follows in the battery model).
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
@@ -29,8 +29,8 @@ from formation_gym.vehicles import VehicleParams
 
 from formation_gym.envs.energy import kernel
 from formation_gym.envs.energy.inflow import AeroParams
-from formation_gym.envs.energy.models import EnergyModelId, describe_model
-from formation_gym.envs.energy.rotor_power import RotorPower
+from formation_gym.envs.energy.models import EnergyModelId
+from formation_gym.envs.energy.rotor_power import KernelPowerModel
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,7 +81,7 @@ class MotorOperatingPoint:
         return self.shaft_power / self.electrical_power
 
 
-class BldcModel:
+class BldcModel(KernelPowerModel):
     """``"bldc"`` power model (module docstring); vectorised over N vehicles.
 
     Args:
@@ -93,7 +93,7 @@ class BldcModel:
 
     def __init__(self, params: BldcParams) -> None:
         self.params = params
-        self._rotors = RotorPower(
+        super().__init__(
             params.aero,
             kernel.PowerParams(
                 model=kernel.BLDC,
@@ -130,24 +130,3 @@ class BldcModel:
         self._rotors.evaluate(rotor_thrusts, rotor_speeds, airspeed_body)
         shaft, current, voltage = self._rotors.rotor_rows(kernel.SHAFT, kernel.CURRENT, kernel.VOLTAGE)
         return MotorOperatingPoint(shaft_power=shaft, current=current, voltage=voltage)
-
-    def electrical_power(
-        self, rotor_thrusts: np.ndarray, rotor_speeds: np.ndarray, airspeed_body: np.ndarray
-    ) -> np.ndarray:
-        """P_el of each vehicle at its battery terminals, (N,) W.
-
-        Args:
-            rotor_thrusts: (N, 4) N.
-            rotor_speeds: (N, 4) rad/s.
-            airspeed_body: (N, 3) vehicle velocity relative to the air, body FLU, m/s.
-        """
-        return self._rotors.evaluate(rotor_thrusts, rotor_speeds, airspeed_body).copy()
-
-    @property
-    def power_kernel(self) -> RotorPower:
-        """The model's constants as the energy kernel evaluates them."""
-        return self._rotors
-
-    def describe(self) -> dict[str, Any]:
-        """Id, version and parameters, for result files."""
-        return describe_model(self)

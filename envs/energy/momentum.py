@@ -16,7 +16,7 @@ every 4 ms; this is that estimate with explicit losses):
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
@@ -24,8 +24,8 @@ from formation_gym.vehicles import VehicleParams
 
 from formation_gym.envs.energy import kernel
 from formation_gym.envs.energy.inflow import AeroParams
-from formation_gym.envs.energy.models import EnergyModelId, describe_model
-from formation_gym.envs.energy.rotor_power import RotorPower
+from formation_gym.envs.energy.models import EnergyModelId
+from formation_gym.envs.energy.rotor_power import KernelPowerModel
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,7 +47,7 @@ class MomentumParams:
     avionics_power: float
 
 
-class MomentumModel:
+class MomentumModel(KernelPowerModel):
     """``"momentum"`` power model (module docstring); vectorised over N vehicles.
 
     Args:
@@ -59,7 +59,7 @@ class MomentumModel:
 
     def __init__(self, params: MomentumParams) -> None:
         self.params = params
-        self._rotors = RotorPower(
+        super().__init__(
             params.aero,
             kernel.PowerParams(
                 model=kernel.MOMENTUM,
@@ -87,18 +87,3 @@ class MomentumModel:
         """P_shaft,i of every rotor, (N, 4) W, >= 0 since Pi >= 0 and FM < 1 (module docstring)."""
         self._rotors.evaluate(rotor_thrusts, rotor_thrusts, airspeed_body)
         return self._rotors.rotor_rows(kernel.SHAFT)[0]
-
-    def electrical_power(
-        self, rotor_thrusts: np.ndarray, rotor_speeds: np.ndarray, airspeed_body: np.ndarray
-    ) -> np.ndarray:
-        """P_el of each vehicle at its battery terminals, (N,) W; ``rotor_speeds`` is not used."""
-        return self._rotors.evaluate(rotor_thrusts, rotor_speeds, airspeed_body).copy()
-
-    @property
-    def power_kernel(self) -> RotorPower:
-        """The model's constants as the energy kernel evaluates them."""
-        return self._rotors
-
-    def describe(self) -> dict[str, Any]:
-        """Id, version and parameters, for result files."""
-        return describe_model(self)

@@ -15,11 +15,13 @@ parasite work T v_z and D V are not divided by a figure of merit). Pi is
 from __future__ import annotations
 
 import ctypes
+from typing import Any
 
 import numpy as np
 
 from formation_gym.envs.energy import kernel
 from formation_gym.envs.energy.inflow import AeroParams
+from formation_gym.envs.energy.models import describe_model
 
 
 class RotorPower:
@@ -71,3 +73,37 @@ class RotorPower:
     def rotor_rows(self, *names: int) -> tuple[np.ndarray, ...]:
         """Copies of the per-rotor work rows ``names`` (kernel.SHAFT, ...) of the last :meth:`evaluate`, each (N, 4)."""
         return tuple(self.work[name].reshape(self._num_vehicles, 4).copy() for name in names)
+
+
+class KernelPowerModel:
+    """What both shipped power models share: their constants in the energy kernel and the electrical power
+    it evaluates. A model subclass sets ``id``, ``version`` and ``params`` and passes its kernel constants.
+
+    Args:
+        aero: Air density, disk area and the forward-flight options.
+        params: The model's kernel constants (:class:`~formation_gym.envs.energy.kernel.PowerParams`).
+    """
+
+    def __init__(self, aero: AeroParams, params: kernel.PowerParams) -> None:
+        self._rotors = RotorPower(aero, params)
+
+    @property
+    def power_kernel(self) -> RotorPower:
+        """The model's constants as the energy kernel evaluates them."""
+        return self._rotors
+
+    def electrical_power(
+        self, rotor_thrusts: np.ndarray, rotor_speeds: np.ndarray, airspeed_body: np.ndarray
+    ) -> np.ndarray:
+        """P_el of each vehicle at its battery terminals, (N,) W.
+
+        Args:
+            rotor_thrusts: (N, 4) N.
+            rotor_speeds: (N, 4) rad/s (the ``"momentum"`` model does not read them).
+            airspeed_body: (N, 3) vehicle velocity relative to the air, body FLU, m/s.
+        """
+        return self._rotors.evaluate(rotor_thrusts, rotor_speeds, airspeed_body).copy()
+
+    def describe(self) -> dict[str, Any]:
+        """Id, version and parameters, for result files."""
+        return describe_model(self)  # type: ignore[arg-type]
