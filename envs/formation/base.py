@@ -271,8 +271,8 @@ class FormationEnv(ParallelEnv):
         view = self._view
         assert view is not None
         own = self.layout.own.build_many(
-            states.position, states.quaternion, states.velocity, states.body_rates, view.target_position,
-            view.target_velocity, self.stack.world.spec.obstacles, self.stack.meter.soc, self.task.origin,
+            states.packed, view.target_position, view.target_velocity, self.stack.world.spec.obstacles,
+            self.stack.meter.soc, self.task.origin,
         )
         matrix = self.layout.build(own, states.position, states.velocity, distances, view.features)
         return {agent: matrix[i] for i, agent in enumerate(self.agents)}

@@ -163,12 +163,11 @@ class SingleUAVEnv(gym.Env):
         return all(low <= value <= high for low, value, high in zip(self._arena_low, position.tolist(), self._arena_high))
 
     def _observation(self) -> Any:
-        states, target = self.stack.states, self.current_target
-        vector = self.layout.build(
-            states.position[0], states.quaternion[0], states.velocity[0], states.body_rates[0],
-            target.position, target.velocity, self.stack.world.spec.obstacles, float(self.stack.meter.soc[0]),
-            self.task.origin,
-        )
+        target = self.current_target
+        vector = self.layout.build_many(
+            self.stack.states.packed, target.position, target.velocity, self.stack.world.spec.obstacles,
+            self.stack.meter.soc, self.task.origin,
+        )[0]
         return self.layout.split(vector) if self.dict_observation else vector
 
     def _info(

@@ -32,6 +32,10 @@ POSITION_LIMIT_M = 1000.0
 VELOCITY_LIMIT_M_S = 50.0
 RATE_LIMIT_RAD_S = 50.0
 
+#: Columns of a packed state row (``VehicleStates.packed``) in the order of the observation's first 13
+#: entries: position, attitude quaternion, velocity, body rates.
+STATE_COLUMNS = np.r_[0:3, 6:10, 3:6, 10:13]
+
 
 @dataclasses.dataclass(frozen=True)
 class ObservationLayout:
@@ -99,48 +103,34 @@ class ObservationLayout:
     def _no_obstacle_features(self) -> np.ndarray:
         return self.nearest(np.zeros(3), ())
 
-    def build(
-        self,
-        position: np.ndarray,
-        quaternion: np.ndarray,
-        velocity: np.ndarray,
-        body_rates: np.ndarray,
-        target_position: np.ndarray,
-        target_velocity: np.ndarray,
-        obstacles: tuple[Obstacle, ...],
-        soc: float,
-        origin: np.ndarray,
-    ) -> np.ndarray:
-        """One vehicle's float32 observation (all inputs world ENU, SI, see the module table)."""
-        return self.build_many(
-            position[None], quaternion[None], velocity[None], body_rates[None], np.asarray(target_position)[None],
-            np.asarray(target_velocity)[None], obstacles, np.array([soc]), origin,
-        )[0]
-
     def build_many(
         self,
-        position: np.ndarray,
-        quaternion: np.ndarray,
-        velocity: np.ndarray,
-        body_rates: np.ndarray,
+        packed_states: np.ndarray,
         target_position: np.ndarray,
         target_velocity: np.ndarray,
         obstacles: tuple[Obstacle, ...],
         soc: np.ndarray,
         origin: np.ndarray,
     ) -> np.ndarray:
-        """(N, size) float32 observations of N vehicles at once: the arguments of :meth:`build` as (N, k) arrays, soc (N,)."""
-        count = len(position)
-        out = np.empty((count, self.size))
-        np.subtract(position, origin, out=out[:, 0:3])
-        out[:, 3:7] = quaternion
-        out[:, 7:10] = velocity
-        out[:, 10:13] = body_rates
-        np.subtract(target_position, position, out=out[:, 13:16])
+        """(N, size) float32 observations of N vehicles (see the module table).
+
+        Args:
+            packed_states: (N, >= 13) state rows laid out as ``VehicleStates.packed`` (position, velocity,
+                quaternion, body rates first; world ENU, SI).
+            target_position: (N, 3) or (3,) target positions, world ENU, m.
+            target_velocity: (N, 3) or (3,) target velocities, world ENU, m/s.
+            obstacles: The world's obstacles.
+            soc: (N,) battery states of charge.
+            origin: (3,) task origin, world ENU, m.
+        """
+        out = np.empty((len(packed_states), self.size))
+        out[:, 0:13] = packed_states[:, STATE_COLUMNS]
+        out[:, 0:3] -= origin
+        np.subtract(target_position, packed_states[:, 0:3], out=out[:, 13:16])
         out[:, 16:19] = target_velocity
         features = out[:, 19 : 19 + 4 * self.nearest_obstacles]
         if obstacles:
-            features[:] = [self.nearest(point, obstacles) for point in position]
+            features[:] = [self.nearest(point, obstacles) for point in packed_states[:, 0:3]]
         else:
             features[:] = self._no_obstacle_features
         out[:, -1] = soc

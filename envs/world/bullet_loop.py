@@ -4,7 +4,9 @@ One :class:`BulletLoop` flies whole ticks without returning to the interpreter:
 per substep the world kernel's arithmetic (motor lag, ground effect, wrench, drag,
 wind, downwash), one force and one torque per body through pybullet's own
 functions, ``stepSimulation``, the contact list and the body states; per tick the
-packed vehicle states. Two optional C hooks close the loop, each a function
+packed vehicle states. Where pybullet's b3 C API is found (:mod:`.bullet_c_api`) the
+loop submits its forces, steps and state requests through it, else through pybullet's
+Python functions; both give the same bits. Two optional C hooks close the loop, each a function
 address with its context: a *controller* called before each tick on the packed
 states (the firmware's ``fg_step_rows``) whose rotor commands the tick then flies,
 and an *observer* called after each tick (the energy meter's ``fge_meter_tick``).
@@ -16,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet
 
-from formation_gym.envs.world import _bullet_loop
+from formation_gym.envs.world import _bullet_loop, bullet_c_api
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
 from formation_gym.envs.world.states import CollisionEvent, CollisionKind
 
@@ -104,6 +106,34 @@ class BulletLoop:
         least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle). The C
         method itself: a step crosses no Python frame here."""
         self._hooks: list[object] = []
+        self._bodies = tuple(backend.bodies)
+        self._client = backend.client
+        self._raw = buffers[0]
+        self.c_api_note = ""
+        """Why the loop calls pybullet's Python functions instead of its C API ("" when it uses the C API)."""
+        found = bullet_c_api.lookup()
+        if found.api is None:
+            self.c_api_note = found.reason
+        else:
+            self._loop.use_c_api(found.api.loop_arguments(backend.client))
+            if not self._c_api_agrees():
+                self._loop.use_c_api(None)
+                self.c_api_note = "pybullet's C API read other states than its Python functions"
+
+    @property
+    def uses_c_api(self) -> bool:
+        """Whether the loop submits through pybullet's b3 C API."""
+        return not self.c_api_note
+
+    def _c_api_agrees(self) -> bool:
+        """The bodies' states read through the C API equal, bit for bit, those of the Python functions."""
+        self._loop.read()
+        for row, body in zip(self._raw, self._bodies):
+            position, quaternion = pybullet.getBasePositionAndOrientation(body, physicsClientId=self._client)
+            velocity, angular = pybullet.getBaseVelocity(body, physicsClientId=self._client)
+            if row[:13].tolist() != [*position, *velocity, *quaternion, *angular]:
+                return False
+        return True
 
     def set_controller(self, function: int, context: object, context_address: int, commands: np.ndarray) -> None:
         """Fly the controller ``function(context, packed_rows)`` before each tick; it writes ``commands``

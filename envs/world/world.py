@@ -270,6 +270,12 @@ class World:
         return self._states
 
     @property
+    def uses_pybullet_c_api(self) -> bool:
+        """Whether the C tick loop submits through pybullet's b3 C API (else through its Python functions;
+        the same bits either way, see :mod:`~formation_gym.envs.world.bullet_c_api`)."""
+        return self._loop is not None and self._loop.uses_c_api
+
+    @property
     def can_fly(self) -> bool:
         """Whether :meth:`fly` is available (the pybullet backend's C tick loop)."""
         return self._loop is not None

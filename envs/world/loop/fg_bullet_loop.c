@@ -8,9 +8,14 @@
  * contact list and the body states; per tick the states are packed and an optional observer (the energy
  * meter's fge_meter_tick) accounts the tick. The Python World (world.py) owns every buffer and keeps it alive.
  *
- * The pybullet calls are those of the Python path they replace (applyExternalForce, applyExternalTorque,
- * stepSimulation, getContactPoints, getBasePositionAndOrientation, getBaseVelocity), with the same arguments;
- * only the interpreter between them is gone. The rotation matrix is computed here (fgw_rotation, Bullet's
+ * The forces, steps and states go to pybullet one of two ways, with bit-identical results:
+ *  - through pybullet's b3 C API (PhysicsClientC_API.h, exported by pybullet's own library), once the Python side
+ *    has found the client's handle (bullet_c_api.py): the commands pybullet's Python functions submit, without
+ *    their argument parsing and result tuples, and one state request per body for both pose and velocity (the
+ *    Python functions request the whole state once for the pose and again for the velocity);
+ *  - or through pybullet's Python functions (applyExternalForce, applyExternalTorque, stepSimulation,
+ *    getBasePositionAndOrientation, getBaseVelocity) called from C, with the arguments of the Python path.
+ * Contacts are always listed by getContactPoints. The rotation matrix is computed here (fgw_rotation, Bullet's
  * formula) instead of by a getMatrixFromQuaternion call.
  */
 #define PY_SSIZE_T_CLEAN
@@ -33,9 +38,29 @@ typedef struct {
     PyObject *client, *link_frame, *base_link, *any_body, *any_link, *origin;
 } bullet_api;
 
+/* pybullet's b3 C API: the functions the loop submits its commands with (signatures of PhysicsClientC_API.h;
+ * handles are opaque pointers). */
+typedef void *b3_handle;
+typedef struct {
+    b3_handle *slot; /* pybullet's table entry holding this client's handle (read each run: it is 0 once disconnected) */
+    int link_frame;  /* EF_LINK_FRAME */
+    int (*can_submit)(b3_handle client);
+    b3_handle (*force_command)(b3_handle client);
+    void (*add_force)(b3_handle command, int body, int link, const double *force, const double *position, int flag);
+    void (*add_torque)(b3_handle command, int body, int link, const double *torque, int flag);
+    b3_handle (*submit)(b3_handle client, b3_handle command);
+    b3_handle (*step_command)(b3_handle client);
+    b3_handle (*state_command)(b3_handle client, int body);
+    int (*read_state)(b3_handle status, int *body, int *dof_q, int *dof_u, const double **inertial_frame,
+                      const double **q, const double **q_dot, const double **reactions);
+} b3_api;
+
 typedef struct {
     PyObject_HEAD
     bullet_api api;
+    b3_api c_api;
+    b3_handle client; /* the connected b3 client of the current run, NULL while the Python functions are used */
+    int *body_ids;    /* vehicle body ids, for the b3 calls */
     PyObject *bodies; /* tuple of body ids (PyLong), one per vehicle */
     int n, substeps, moving_air, state_every_substep;
     Py_ssize_t body_count;
@@ -105,8 +130,30 @@ static int read_pair(PyObject *function, PyObject *body, PyObject *client, Py_ss
     return status ? -1 : 0;
 }
 
+/* One b3 state request per body: q = position, quaternion; q_dot = velocity, angular velocity (world frame). */
+static int read_states_c(Loop *self) {
+    for (int i = 0; i < self->n; ++i) {
+        double *row = self->raw + RAW_WIDTH * i;
+        b3_handle status = self->c_api.submit(self->client, self->c_api.state_command(self->client, self->body_ids[i]));
+        const double *q = NULL, *q_dot = NULL;
+        if (!self->c_api.read_state(status, NULL, NULL, NULL, NULL, &q, &q_dot, NULL)) {
+            PyErr_SetString(PyExc_RuntimeError, "pybullet's state request for a vehicle failed");
+            return -1;
+        }
+        memcpy(row, q, 3 * sizeof(double));
+        memcpy(row + 6, q + 3, 4 * sizeof(double));
+        memcpy(row + 3, q_dot, 3 * sizeof(double));
+        memcpy(row + 10, q_dot + 3, 3 * sizeof(double));
+        fgw_rotation(row + 6, row + 13);
+    }
+    return 0;
+}
+
 /* raw rows: position, velocity, quaternion, world angular velocity, rotation matrix. */
 static int read_states(Loop *self) {
+    if (self->client != NULL) {
+        return read_states_c(self);
+    }
     for (int i = 0; i < self->n; ++i) {
         double *row = self->raw + RAW_WIDTH * i;
         PyObject *body = PyTuple_GET_ITEM(self->bodies, i);
@@ -119,7 +166,26 @@ static int read_states(Loop *self) {
     return 0;
 }
 
+/* Every body's force, then its torque, one b3 command each, as the Python functions submit them: pybullet's
+ * b3ApplyExternalForce and b3ApplyExternalTorque store a command's second entry over its first (they index the
+ * vectors by entry + component, not 3 entry + component), so a command holds one entry. */
+static void apply_wrenches_c(Loop *self) {
+    static const double origin[3] = {0.0, 0.0, 0.0};
+    for (int i = 0; i < self->n; ++i) {
+        b3_handle command = self->c_api.force_command(self->client);
+        self->c_api.add_force(command, self->body_ids[i], -1, self->force + 3 * i, origin, self->c_api.link_frame);
+        self->c_api.submit(self->client, command);
+        command = self->c_api.force_command(self->client);
+        self->c_api.add_torque(command, self->body_ids[i], -1, self->torque + 3 * i, self->c_api.link_frame);
+        self->c_api.submit(self->client, command);
+    }
+}
+
 static int apply_wrenches(Loop *self) {
+    if (self->client != NULL) {
+        apply_wrenches_c(self);
+        return 0;
+    }
     for (int i = 0; i < self->n; ++i) {
         PyObject *body = PyTuple_GET_ITEM(self->bodies, i);
         PyObject *force = vector3(self->force + 3 * i), *torque = vector3(self->torque + 3 * i);
@@ -227,9 +293,13 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
     if (apply_wrenches(self)) {
         return -1;
     }
-    PyObject *args[1] = {self->api.client};
-    if (call_ignoring_result(self->api.step_simulation, args, 1)) {
-        return -1;
+    if (self->client != NULL) {
+        self->c_api.submit(self->client, self->c_api.step_command(self->client));
+    } else {
+        PyObject *args[1] = {self->api.client};
+        if (call_ignoring_result(self->api.step_simulation, args, 1)) {
+            return -1;
+        }
     }
     if ((self->state_every_substep || last) && read_states(self)) {
         return -1;
@@ -241,6 +311,21 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
 }
 
 static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise);
+
+/* The b3 client for this call: NULL while the Python functions are used; an error once pybullet disconnected it. */
+static int connect_client(Loop *self) {
+    self->client = NULL;
+    if (self->c_api.slot == NULL) {
+        return 0;
+    }
+    b3_handle client = *self->c_api.slot;
+    if (client == NULL || !self->c_api.can_submit(client)) {
+        PyErr_SetString(PyExc_RuntimeError, "the pybullet client of this world is not connected");
+        return -1;
+    }
+    self->client = client;
+    return 0;
+}
 
 /* Least squared distance between two vehicle centres at the last read (inf for one vehicle), m^2. */
 static double least_squared_separation(const Loop *self) {
@@ -313,6 +398,9 @@ static PyObject *Loop_run(Loop *self, PyObject *const *args, Py_ssize_t nargs) {
 
 static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise) {
     Py_ssize_t stride = 4;
+    if (connect_client(self)) {
+        return NULL;
+    }
     if (given == NULL && self->controller == NULL) {
         PyErr_SetString(PyExc_ValueError, "no rotor commands and no controller");
         return NULL;
@@ -362,7 +450,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
 
 /* read(): the bodies' states into the raw rows, then the packed rows (after a reset). */
 static PyObject *Loop_read(Loop *self, PyObject *Py_UNUSED(ignored)) {
-    if (read_states(self)) {
+    if (connect_client(self) || read_states(self)) {
         return NULL;
     }
     if (self->moving_air) {
@@ -387,6 +475,39 @@ static PyObject *Loop_set_controller(Loop *self, PyObject *args) {
     self->controller_context = data;
     self->controller_commands = rows;
     self->controller_stride = stride;
+    Py_RETURN_NONE;
+}
+
+/* use_c_api(None) or use_c_api((client slot, link frame flag, can_submit, force_command, add_force, add_torque,
+ * submit, step_command, state_command, read_state)): addresses in pybullet's library (bullet_c_api.py). */
+static PyObject *Loop_use_c_api(Loop *self, PyObject *api) {
+    b3_api chosen = {0};
+    if (api != Py_None) {
+        void **functions[] = {(void **)&chosen.can_submit, (void **)&chosen.force_command, (void **)&chosen.add_force,
+                              (void **)&chosen.add_torque, (void **)&chosen.submit, (void **)&chosen.step_command,
+                              (void **)&chosen.state_command, (void **)&chosen.read_state};
+        Py_ssize_t count = (Py_ssize_t)(sizeof functions / sizeof functions[0]);
+        if (!PyTuple_Check(api) || PyTuple_GET_SIZE(api) != count + 2) {
+            PyErr_SetString(PyExc_ValueError, "use_c_api takes None or (slot, link frame, 8 function addresses)");
+            return NULL;
+        }
+        chosen.slot = as_pointer(PyTuple_GET_ITEM(api, 0));
+        chosen.link_frame = (int)PyLong_AsLong(PyTuple_GET_ITEM(api, 1));
+        for (Py_ssize_t k = 0; k < count; ++k) {
+            *functions[k] = as_pointer(PyTuple_GET_ITEM(api, k + 2));
+            if (*functions[k] == NULL && !PyErr_Occurred()) {
+                PyErr_SetString(PyExc_ValueError, "use_c_api: a function address is missing");
+            }
+        }
+        if (chosen.slot == NULL && !PyErr_Occurred()) {
+            PyErr_SetString(PyExc_ValueError, "use_c_api: the client slot is missing");
+        }
+        if (PyErr_Occurred()) {
+            return NULL;
+        }
+    }
+    self->c_api = chosen;
+    self->client = NULL;
     Py_RETURN_NONE;
 }
 
@@ -471,9 +592,13 @@ static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
     self->body_count = PyTuple_GET_SIZE(kinds);
     self->body_kind = PyMem_Calloc((size_t)self->body_count + 1, sizeof(int));
     self->body_index = PyMem_Calloc((size_t)self->body_count + 1, sizeof(int));
-    if (self->body_kind == NULL || self->body_index == NULL) {
+    self->body_ids = PyMem_Calloc((size_t)self->n, sizeof(int));
+    if (self->body_kind == NULL || self->body_index == NULL || self->body_ids == NULL) {
         PyErr_NoMemory();
         return -1;
+    }
+    for (int i = 0; i < self->n; ++i) {
+        self->body_ids[i] = (int)PyLong_AsLong(PyTuple_GET_ITEM(bodies, i));
     }
     for (Py_ssize_t k = 0; k < self->body_count; ++k) {
         self->body_kind[k] = (int)PyLong_AsLong(PyTuple_GET_ITEM(kinds, k));
@@ -502,6 +627,7 @@ static void Loop_dealloc(Loop *self) {
     Py_CLEAR(self->bodies);
     PyMem_Free(self->body_kind);
     PyMem_Free(self->body_index);
+    PyMem_Free(self->body_ids);
     PyTypeObject *type = Py_TYPE(self);
     type->tp_free((PyObject *)self);
     Py_DECREF(type);
@@ -512,6 +638,7 @@ static PyMethodDef Loop_methods[] = {
     {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw rows."},
     {"set_controller", (PyCFunction)Loop_set_controller, METH_VARARGS, "Set or remove the controller hook."},
     {"set_observer", (PyCFunction)Loop_set_observer, METH_VARARGS, "Set or remove the per-tick observer hook."},
+    {"use_c_api", (PyCFunction)Loop_use_c_api, METH_O, "Submit through pybullet's b3 C API (a tuple) or its Python functions (None)."},
     {NULL, NULL, 0, NULL},
 };
 

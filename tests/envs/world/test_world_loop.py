@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
-from formation_gym.envs.world import AeroEffect, Backend, BoxObstacle, World, WindSpec, WorldSpec
+from formation_gym.envs.world import AeroEffect, Backend, BoxObstacle, World, WindSpec, WorldSpec, bullet_c_api
 from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.firmware import ArmRequest, Mode
 
@@ -32,6 +32,11 @@ def test_commands_held_over_ticks_fly_as_one_step_per_tick(backend):
     np.testing.assert_array_equal(together.packed, alone.packed)
     assert together.time == pytest.approx(alone.time)
     held.close(), stepped.close()
+
+
+def _python_functions(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Worlds built from here on have their loop call pybullet's Python functions, not its C API."""
+    monkeypatch.setattr(bullet_c_api, "lookup", lambda: bullet_c_api.Lookup(None, "switched off by the test"))
 
 
 def _stack(in_c: bool) -> FlightStack:
@@ -60,6 +65,23 @@ def test_the_closed_loop_in_c_is_the_python_tick_loop_bit_for_bit():
     assert fast.run_min_separation_m == slow.run_min_separation_m
     assert 0.5 < fast.run_min_separation_m < 1.0
     fast.close(), slow.close()
+
+
+def test_the_closed_loop_flies_the_same_bits_through_pybullets_c_api_and_its_python_functions(monkeypatch):
+    # Arrange
+    through_c = _stack(True)
+    _python_functions(monkeypatch)
+    through_python = _stack(True)
+    assert through_c.world.uses_pybullet_c_api and not through_python.world.uses_pybullet_c_api
+    # Act
+    for _ in range(20):
+        through_c.run(10)
+        through_python.run(10)
+    # Assert
+    np.testing.assert_array_equal(through_c.states.packed, through_python.states.packed)
+    np.testing.assert_array_equal(through_c.meter.energy_wh, through_python.meter.energy_wh)
+    assert through_c.run_min_separation_m == through_python.run_min_separation_m
+    through_c.close(), through_python.close()
 
 
 def test_ground_contacts_in_a_run_are_reported_per_tick():
@@ -119,3 +141,13 @@ def test_the_contact_screen_never_hides_a_contact(monkeypatch):
     # Assert: identical events, and the course does touch all three kinds of thing
     assert events == reference
     assert {kind for _, kind, _, _ in reference} == expected_kinds
+
+
+def test_the_crash_course_flies_the_same_through_pybullets_c_api_and_its_python_functions(monkeypatch):
+    spec = WorldSpec(obstacles=(BoxObstacle((5.0, -1.0, 0.0), (6.0, 1.0, 3.0)),))
+    with World(num_vehicles=3, spec=spec) as through_c:
+        events, final = _crash_course(through_c), through_c.states.packed
+    _python_functions(monkeypatch)
+    with World(num_vehicles=3, spec=spec) as through_python:
+        assert _crash_course(through_python) == events
+        np.testing.assert_array_equal(through_python.states.packed, final)
