@@ -173,8 +173,16 @@ class EnergyMeter:
         }
 
     def infos(self) -> list[dict[str, float | bool]]:
-        """:meth:`info` for every vehicle, in order."""
-        return [self.info(vehicle) for vehicle in range(self.num_vehicles)]
+        """:meth:`info` for every vehicle, in order (read column by column: the same values)."""
+        battery = self.battery
+        columns = (
+            self._power.tolist(), (self._energy_j / SECONDS_PER_HOUR).tolist(), battery.soc.tolist(),
+            battery.voltage.tolist(), battery.current.tolist(), battery.depleted.tolist(),
+        )
+        return [
+            {"power_w": power, "energy_wh": energy, "soc": soc, "voltage_v": voltage, "current_a": current, "depleted": depleted}
+            for power, energy, soc, voltage, current, depleted in zip(*columns)
+        ]
 
     def describe(self) -> dict[str, Any]:
         """The energy recipe for a result file: model id/version/params, battery params and dt."""

@@ -27,6 +27,8 @@ and P = ``collision_penalty``::
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -185,11 +187,10 @@ class FormationEnv(ParallelEnv):
         per_agent: list[list[CollisionEvent]] = [[] for _ in self.agents]
         for event in collisions:
             per_agent[event.vehicle].append(event)
-        crashed, depleted = self.stack.has_status(Status.CRASHED), self.stack.meter.depleted
-        outside = np.any((states.position < self._arena_low) | (states.position > self._arena_high), axis=1)
+        crashed, depleted = self.stack.has_status(Status.CRASHED).tolist(), self.stack.meter.depleted.tolist()
+        outside = np.any((states.position < self._arena_low) | (states.position > self._arena_high), axis=1).tolist()
         own = [
-            outcome_of(tuple(events), bool(crashed[i]), bool(outside[i]), bool(depleted[i]))
-            for i, events in enumerate(per_agent)
+            outcome_of(tuple(events), crashed[i], outside[i], depleted[i]) for i, events in enumerate(per_agent)
         ]
         team = next((outcome for outcome in TERMINAL_PRECEDENCE if outcome in own), None)
         if team is None and verdict.success:
@@ -199,7 +200,8 @@ class FormationEnv(ParallelEnv):
         if truncated:
             team = Outcome.TIME_LIMIT
         penalised = np.array([outcome in (Outcome.COLLISION, Outcome.CRASH) for outcome in own])
-        reward = (1.0 - self.team_weight) * verdict.reward + self.team_weight * verdict.reward.mean()
+        team_mean = np.add.reduce(verdict.reward) / len(verdict.reward)  # what ndarray.mean computes, without its wrapper
+        reward = (1.0 - self.team_weight) * verdict.reward + self.team_weight * team_mean
         reward = reward - self.collision_penalty * penalised
         distances = pairwise_distances(states.position)
         self._episode_min_separation = min(self._episode_min_separation, step_min_separation)
@@ -257,9 +259,10 @@ class FormationEnv(ParallelEnv):
     def _deliver(self, joint: np.ndarray, lost: np.ndarray) -> None:
         """Write the (N, k) commands; agents whose uplink is down (``lost``, (N,) bool) receive no packet."""
         commands = self.stack.controller.commands
-        silent = commands[lost]
+        silent = commands[lost] if lost.any() else None
         self.codec.apply(joint, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP)
-        commands[lost] = silent
+        if silent is not None:
+            commands[lost] = silent
         self._arm_pending = False
 
     def _fly(self) -> tuple[tuple[CollisionEvent, ...], float]:
@@ -298,9 +301,10 @@ class FormationEnv(ParallelEnv):
         metrics = {name: np.asarray(values, dtype=float).tolist() for name, values in view.metrics.items()}
         episode_outcome = None if team is None else team.value
         episode_min_separation = float(self._episode_min_separation)
+        # Per row, what the 1-D np.linalg.norm computes (sqrt of the row's dot product): the same bits.
+        tracking_errors = [math.sqrt(row.dot(row)) for row in offsets]
         infos = {}
-        for i, agent in enumerate(self.agents):
-            info: dict[str, Any] = self.stack.meter.info(i)
+        for i, (agent, info) in enumerate(zip(self.agents, self.stack.meter.infos())):
             info.update(
                 time_s=self._time_s,
                 collisions=[collision_info(event) for event in collisions[i] if is_collision(event)],
@@ -308,7 +312,7 @@ class FormationEnv(ParallelEnv):
                 min_separation_m=step_min_separation,
                 episode_min_separation_m=episode_min_separation,
                 nearest_neighbour_m=nearest[i],
-                tracking_error_m=float(np.linalg.norm(offsets[i])),  # per row: bit-identical to the 1-D norm
+                tracking_error_m=tracking_errors[i],
                 task_reward=rewards[i],
                 progress=progress,
                 is_success=success,

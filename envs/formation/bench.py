@@ -3,8 +3,9 @@
 Cases, for each N, on ``formation_swap_v0`` (velocity actions, all zero: every UAV holds its
 start; downwash on, firmware and energy meter in the loop, 25 Hz agent, 250 Hz controller):
 
-* ``stack_<N>uav``: the bare flight-stack tick loop of the same env (:meth:`FlightStack.run`),
-  counted in agent steps (10 ticks each): the same-run reference.
+* ``stack_<N>uav``: the bare flight-stack tick loop of the same env (:meth:`FlightStack.run`, the
+  held commands marked fresh each step as the env's are, so no failsafe starts), counted in agent
+  steps (10 ticks each): the same-run reference.
 * ``env_<N>uav``: :meth:`FormationEnv.step` for all N agents; ``ratio`` is env / stack.
   ``real_time_factor`` is simulated over wall time (steps/s / 25 Hz). ``gpd_rtf`` is
   gym-pybullet-drones' MultiHoverAviary on this machine class (REFERENCES.md: 2,566 / 1,343 /
@@ -47,6 +48,7 @@ def fleet_records(count: int, steps: int, repeats: int, limit_1quad: float) -> l
 
     def stack_steps() -> None:
         for _ in range(steps):
+            env.stack.controller.mark_fresh()  # a fresh packet per step, as the env sends: no failsafe
             env.stack.run(ticks)
 
     def env_steps() -> None:

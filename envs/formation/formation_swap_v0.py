@@ -100,7 +100,7 @@ class SwapTask(FormationTask):
         distance = self._distance(states)
         success = bool((distance < self.acceptance_radius_m).all())
         reward = self._approach.step(distance) + (SUCCESS_BONUS if success else 0.0)
-        progress = float(np.clip(1.0 - distance / self._initial_distance, 0.0, 1.0).sum()) / self.num_agents
+        progress = float(np.minimum(np.maximum(1.0 - distance / self._initial_distance, 0.0), 1.0).sum()) / self.num_agents
         return Verdict(reward, success, 1.0 if success else progress)
 
     def describe(self) -> dict[str, object]:

@@ -133,7 +133,7 @@ class FormationLayout:
             gap = distances[rows, chosen]
         else:
             masked = np.where(distances <= self.comm_range_m, distances, np.inf)
-            np.fill_diagonal(masked, np.inf)
+            masked.ravel()[:: count + 1] = np.inf  # the diagonal (np.fill_diagonal's checks cost more)
             chosen = np.argsort(masked, axis=1, kind="stable")[:, : min(self.slots, count - 1)]
             gap = masked[rows, chosen]
         slots = np.empty((count, self.slots, SLOT_SIZE))
@@ -143,9 +143,8 @@ class FormationLayout:
         np.subtract(velocity[chosen], velocity[:, None, :], out=block[..., 3:6])
         block[..., 6] = gap
         block[..., 7] = 1.0
-        if self.mode is NeighbourMode.RANGE:
-            absent = ~np.isfinite(gap)
-            block[absent] = self._empty_slot
+        if self.mode is NeighbourMode.RANGE and not np.isfinite(gap).all():
+            block[~np.isfinite(gap)] = self._empty_slot
         return slots.reshape(count, -1)
 
     @functools.cached_property

@@ -144,8 +144,9 @@ class ActionCodec:
         if array.size != count * self.action_type.size:
             raise ConfigError("action", np.shape(action), f"must hold {count} x {self.action_type.size} values")
         array = array.reshape(count, self.action_type.size)
-        low, high = float(array.min()), float(array.max())  # NaN propagates into both
-        if low >= -1.0 and high <= 1.0:
+        values = array.ravel().tolist()  # Python's min, max and sum beat NumPy's dispatch on a few values
+        low, high = min(values), max(values)
+        if low >= -1.0 and high <= 1.0 and not math.isnan(sum(values)):  # min and max may step over a NaN
             return array
         if not np.isfinite(array).all():
             raise NonFiniteInputError("action", action)

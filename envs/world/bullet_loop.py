@@ -118,7 +118,7 @@ class BulletLoop:
             self._loop.use_c_api(found.api.loop_arguments(backend.client))
             if not self._c_api_agrees():
                 self._loop.use_c_api(None)
-                self.c_api_note = "pybullet's C API read other states than its Python functions"
+                self.c_api_note = "pybullet's C API did not read the states its Python functions read"
 
     @property
     def uses_c_api(self) -> bool:
@@ -126,8 +126,12 @@ class BulletLoop:
         return not self.c_api_note
 
     def _c_api_agrees(self) -> bool:
-        """The bodies' states read through the C API equal, bit for bit, those of the Python functions."""
-        self._loop.read()
+        """The bodies' states read through the C API equal, bit for bit, those of the Python functions (and the
+        C API finds the client connected: a second copy of pybullet's library would hold no client)."""
+        try:
+            self._loop.read()
+        except RuntimeError:
+            return False
         for row, body in zip(self._raw, self._bodies):
             position, quaternion = pybullet.getBasePositionAndOrientation(body, physicsClientId=self._client)
             velocity, angular = pybullet.getBaseVelocity(body, physicsClientId=self._client)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import ctypes
+import dataclasses
 import sys
 
 import numpy as np
@@ -30,6 +32,21 @@ def test_an_unknown_client_id_is_refused():
     assert api.loop_arguments(15)[0] == 4096 + 15 * 8
     with pytest.raises(ValueError, match="client id 16"):
         api.loop_arguments(16)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the symbol lookup reads ELF libraries")
+def test_a_client_table_without_the_client_makes_the_loop_call_the_python_functions(monkeypatch):
+    # Arrange: the real functions, but a table whose every slot is empty (as in a second copy of the library)
+    real = bullet_c_api.lookup().api
+    empty = (ctypes.c_void_p * real.table_length)()
+    monkeypatch.setattr(bullet_c_api, "lookup", lambda: bullet_c_api.Lookup(dataclasses.replace(real, client_table=ctypes.addressof(empty))))
+    with World() as world:
+        # Act
+        world.reset(np.array([[0.0, 0.0, 1.0]]), hover=True)
+        states = world.step(np.full((1, 4), world.vehicle.hover_rotor_speed), ticks=5)
+        # Assert: it flies, through the Python functions
+        assert not world.uses_pybullet_c_api
+        assert states.position[0, 2] == pytest.approx(1.0, abs=0.01)
 
 
 def test_a_world_whose_client_was_disconnected_raises_instead_of_crashing():
