@@ -53,10 +53,10 @@ def test_same_seed_same_episode_other_seed_other_episode():
 
 
 def test_bench_records_compare_the_env_with_the_bare_stack():
-    stack, env = bench.fleet_records(2, steps=3, repeats=1, limit_1quad=2 * 87_000.0)
-    assert (stack.case, env.case, env.reference) == ("stack_2uav", "env_2uav", "stack_2uav")
+    limit, stack, env = bench.fleet_records(2, steps=3, repeats=1)
+    assert (limit.case, stack.case, env.case, env.reference) == ("limit_1quad_2uav", "stack_2uav", "env_2uav", "stack_2uav")
     record = json.loads(env.to_json())
     assert record["real_time_factor"] > 0 and record["gpd_rtf"] == 85.5 and record["ratio"] > 0
-    # A machine whose pybullet limit is twice the published one would run gym-pybullet-drones twice as fast.
-    assert record["gpd_rtf_scaled"] == 171.1
-    assert record["rtf_over_gpd_scaled"] == pytest.approx(record["rtf_over_gpd"] / 2, abs=2e-3)
+    # gym-pybullet-drones' published figure, scaled by this machine's limit over the published machine's.
+    assert record["gpd_rtf_scaled"] == round(85.5 * limit.median / 87_000.0, 1)
+    assert record["rtf_over_gpd_scaled"] == pytest.approx(record["rtf_over_gpd"] * 87_000.0 / limit.median, rel=2e-3)
