@@ -9,6 +9,10 @@ Cases, each for N = 1, 4, 8 and 16 quads hovering 1 m apart in position hold
   world + energy, in the C tick loop) with the position-hold command refreshed before each run
   as an env does (else the failsafe lands the fleet after 5 s), ticks/s; ``ratio`` is ours / limit,
   ``real_time_factor`` is ticks/s times the tick length.
+* ``tick_<N>quad_python_functions``: the same with the tick loop calling pybullet's Python
+  functions instead of its C API (:meth:`World.use_pybullet_python_functions`); ``ratio`` is
+  ``tick_<N>quad_c_api_gain`` repeats the C API case with this one as its reference (``ratio``:
+  the C API's gain).
 * ``firmware_step_<N>quad``, ``energy_update_<N>quad``, ``world_step_<N>quad``:
   each part of a tick alone, microseconds per call (lower is better); the world
   part runs at hover rotor speed after the other parts, as in ``bench physics``.
@@ -17,6 +21,7 @@ Cases, each for N = 1, 4, 8 and 16 quads hovering 1 m apart in position hold
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
@@ -60,15 +65,20 @@ def _microseconds(case: str, action: Callable[[], object], steps: int, repeats: 
 def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
     """All cases for a fleet of ``count`` quads."""
     raw = _RawClient(load_vehicle(), count)
-    stack = _hovering_stack(count)
+    stack, slow = _hovering_stack(count), _hovering_stack(count)
+    slow.world.use_pybullet_python_functions()
     try:
-        def agent_step() -> None:
-            stack.controller.mark_fresh()
-            stack.run(TICKS_PER_RUN)
+        def agent_steps(flown: FlightStack) -> Callable[[], None]:
+            def agent_step() -> None:
+                flown.controller.mark_fresh()
+                flown.run(TICKS_PER_RUN)
 
-        runs = steps // TICKS_PER_RUN
+            return _repeat(agent_step, steps // TICKS_PER_RUN)
+
+        ticked = (steps // TICKS_PER_RUN) * TICKS_PER_RUN
         rates = interleaved_rates(
-            {"limit": (lambda: raw.minimal_steps(steps), steps), "tick": (_repeat(agent_step, runs), runs * TICKS_PER_RUN)},
+            {"limit": (lambda: raw.minimal_steps(steps), steps), "tick": (agent_steps(stack), ticked),
+             "python": (agent_steps(slow), ticked)},
             repeats=repeats,
         )
         limit = BenchRecord(BENCH, f"limit_{count}quad", "steps/s", rates["limit"])
@@ -77,6 +87,8 @@ def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
             BENCH, f"tick_{count}quad", "ticks/s", ticks,
             extra={"real_time_factor": round(float(np.median(ticks)) * stack.dt, 2)},
         ).compared_to(limit)
+        python = BenchRecord(BENCH, f"tick_{count}quad_python_functions", "ticks/s", rates["python"])
+        gain = dataclasses.replace(tick.compared_to(python), case=f"tick_{count}quad_c_api_gain", extra={})
         states = stack.states
         parts = [
             _microseconds(f"firmware_step_{count}quad", lambda: stack.controller.step_packed(states.packed), steps, repeats),
@@ -87,7 +99,8 @@ def fleet_records(count: int, steps: int, repeats: int) -> list[BenchRecord]:
     finally:
         raw.close()
         stack.close()
-    return [limit, tick, *parts]
+        slow.close()
+    return [limit, tick, python, gain, *parts]
 
 
 def main(args: argparse.Namespace) -> int:

@@ -163,17 +163,10 @@ class EnergyMeter:
 
     def info(self, vehicle: int) -> dict[str, float | bool]:
         """The ``info`` entries of one vehicle: power_w, energy_wh, soc, voltage_v, current_a, depleted."""
-        return {
-            "power_w": float(self._power[vehicle]),
-            "energy_wh": float(self._energy_j[vehicle] / SECONDS_PER_HOUR),
-            "soc": float(self.battery.soc[vehicle]),
-            "voltage_v": float(self.battery.voltage[vehicle]),
-            "current_a": float(self.battery.current[vehicle]),
-            "depleted": bool(self.battery.depleted[vehicle]),
-        }
+        return self.infos()[vehicle]
 
     def infos(self) -> list[dict[str, float | bool]]:
-        """:meth:`info` for every vehicle, in order (read column by column: the same values)."""
+        """:meth:`info` for every vehicle, in order."""
         battery = self.battery
         columns = (
             self._power.tolist(), (self._energy_j / SECONDS_PER_HOUR).tolist(), battery.soc.tolist(),

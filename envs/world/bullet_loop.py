@@ -120,6 +120,11 @@ class BulletLoop:
                 self._loop.use_c_api(None)
                 self.c_api_note = "pybullet's C API did not read the states its Python functions read"
 
+    def use_python_functions(self) -> None:
+        """Call pybullet's Python functions from now on instead of its C API (the same bits, more slowly)."""
+        self._loop.use_c_api(None)
+        self.c_api_note = self.c_api_note or "switched to pybullet's Python functions"
+
     @property
     def uses_c_api(self) -> bool:
         """Whether the loop submits through pybullet's b3 C API."""

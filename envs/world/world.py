@@ -269,6 +269,12 @@ class World:
         self._publish()
         return self._states
 
+    def use_pybullet_python_functions(self) -> None:
+        """Make the C tick loop call pybullet's Python functions instead of its C API from now on: the same
+        bits, more slowly (for comparisons, ``formation-gym bench tick``). No effect on the analytic backend."""
+        if self._loop is not None:
+            self._loop.use_python_functions()
+
     @property
     def uses_pybullet_c_api(self) -> bool:
         """Whether the C tick loop submits through pybullet's b3 C API (else through its Python functions;

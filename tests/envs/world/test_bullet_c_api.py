@@ -20,6 +20,8 @@ def test_the_c_api_is_found_in_the_pybullet_wheel():
     assert len(found.api.functions) == len(bullet_c_api.FUNCTIONS) and all(found.api.functions)
     with World() as world:
         assert world.uses_pybullet_c_api
+        world.use_pybullet_python_functions()
+        assert not world.uses_pybullet_c_api
 
 
 def test_the_switch_variable_turns_it_off(monkeypatch):
