@@ -58,5 +58,6 @@ def test_bench_records_compare_the_env_with_the_bare_stack():
     record = json.loads(env.to_json())
     assert record["real_time_factor"] > 0 and record["gpd_rtf"] == 85.5 and record["ratio"] > 0
     # gym-pybullet-drones' published figure, scaled by this machine's limit over the published machine's.
-    assert record["gpd_rtf_scaled"] == round(85.5 * limit.median / 87_000.0, 1)
+    published = bench.GPD_STEPS_PER_S[2] / bench.GPD_AGENT_HZ
+    assert record["gpd_rtf_scaled"] == round(published * limit.median / 87_000.0, 1)
     assert record["rtf_over_gpd_scaled"] == pytest.approx(record["rtf_over_gpd"] * 87_000.0 / limit.median, rel=2e-3)
