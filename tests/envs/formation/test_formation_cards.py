@@ -60,4 +60,5 @@ def test_bench_records_compare_the_env_with_the_bare_stack():
     # gym-pybullet-drones' published figure, scaled by this machine's limit over the published machine's.
     published = bench.GPD_STEPS_PER_S[2] / bench.GPD_AGENT_HZ
     assert record["gpd_rtf_scaled"] == round(published * limit.median / 87_000.0, 1)
-    assert record["rtf_over_gpd_scaled"] == pytest.approx(record["rtf_over_gpd"] * 87_000.0 / limit.median, rel=2e-3)
+    ours = env.median / 25.0  # real-time factor at the 25 Hz agent rate
+    assert record["rtf_over_gpd_scaled"] == pytest.approx(ours / (published * limit.median / 87_000.0), abs=1e-3)
