@@ -23,6 +23,7 @@ import dataclasses
 import functools
 import os
 
+import numpy as np
 import pybullet
 
 #: The b3 functions the loop calls, in the order ``Loop.use_c_api`` takes them.
@@ -79,23 +80,42 @@ class Lookup:
     reason: str = ""
 
 
+#: An ELF64 symbol table entry (Elf64_Sym), little-endian.
+ELF64_SYMBOL = np.dtype(
+    [("st_name", "<u4"), ("st_info", "u1"), ("st_other", "u1"), ("st_shndx", "<u2"), ("st_value", "<u8"), ("st_size", "<u8")]
+)
+
+
 def _symbols(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, int]]:
-    """(value, size) of each of ``names`` found in the ELF symbol table of ``path``."""
+    """(value, size) of each of ``names`` found in the symbol table of the ELF64 little-endian library ``path``.
+
+    pyelftools reads the section headers; the table itself is matched with NumPy (it has some 10^5 entries,
+    too many to walk symbol by symbol in Python at every start).
+    """
     from elftools.common.exceptions import ELFError
     from elftools.elf.elffile import ELFFile
 
     found: dict[str, tuple[int, int]] = {}
     try:
         with open(path, "rb") as stream:
-            table = ELFFile(stream).get_section_by_name(".symtab")
-            if table is None:
+            elf = ELFFile(stream)
+            table = elf.get_section_by_name(".symtab")
+            if table is None or elf.elfclass != 64 or not elf.little_endian:
                 return found
-            for name in names:
-                matches = table.get_symbol_by_name(name)
-                if matches:
-                    found[name] = (int(matches[0]["st_value"]), int(matches[0]["st_size"]))
-    except (OSError, ELFError):
-        return {}
+            strings = elf.get_section(table["sh_link"]).data()
+            entries = np.frombuffer(table.data(), dtype=ELF64_SYMBOL)
+    except (OSError, ELFError, ValueError):
+        return found
+    for name in names:
+        # Every place the name ends a string (names may share the tail of a longer one).
+        needle, offsets, at = name.encode() + b"\0", [], strings.find(name.encode() + b"\0")
+        while at >= 0:
+            offsets.append(at)
+            at = strings.find(needle, at + 1)
+        matches = np.flatnonzero(np.isin(entries["st_name"], offsets)) if offsets else ()
+        if len(matches):
+            entry = entries[matches[0]]
+            found[name] = (int(entry["st_value"]), int(entry["st_size"]))
     return found
 
 
