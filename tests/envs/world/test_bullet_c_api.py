@@ -57,3 +57,10 @@ def test_a_world_whose_client_was_disconnected_raises_instead_of_crashing():
     pybullet.disconnect(world.backend.client)
     with pytest.raises((RuntimeError, pybullet.error), match="not connected|Not connected"):
         world.step(np.full((1, 4), world.vehicle.hover_rotor_speed))
+
+
+def test_symbols_missing_from_the_table_or_a_file_that_is_no_elf_give_nothing(tmp_path):
+    assert bullet_c_api._symbols(pybullet.__file__, ("no_such_symbol_in_pybullet",)) == {}
+    text = tmp_path / "not_a_library.so"
+    text.write_text("plain text")
+    assert bullet_c_api._symbols(str(text), bullet_c_api.FUNCTIONS) == {}
