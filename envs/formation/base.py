@@ -188,7 +188,7 @@ class FormationEnv(ParallelEnv):
         for event in collisions:
             per_agent[event.vehicle].append(event)
         crashed, depleted = self.stack.has_status(Status.CRASHED).tolist(), self.stack.meter.depleted.tolist()
-        outside = np.any((states.position < self._arena_low) | (states.position > self._arena_high), axis=1).tolist()
+        outside = ((states.position < self._arena_low) | (states.position > self._arena_high)).any(axis=1).tolist()
         own = [
             outcome_of(tuple(events), crashed[i], outside[i], depleted[i]) for i, events in enumerate(per_agent)
         ]
@@ -273,12 +273,11 @@ class FormationEnv(ParallelEnv):
     def _observations(self, states: VehicleStates, distances: np.ndarray) -> dict[str, np.ndarray]:
         view = self._view
         assert view is not None
-        own = self.layout.own.build_many(
+        matrix = self.layout.build(
             states.packed, view.target_position, view.target_velocity, self.stack.world.spec.obstacles,
-            self.stack.meter.soc, self.task.origin,
+            self.stack.meter.soc, self.task.origin, distances, view.features,
         )
-        matrix = self.layout.build(own, states.position, states.velocity, distances, view.features)
-        return {agent: matrix[i] for i, agent in enumerate(self.agents)}
+        return dict(zip(self.agents, matrix))
 
     def _infos(
         self,

@@ -7,7 +7,7 @@ import enum
 import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
-from formation_gym.envs.formation.observations import Feature
+from formation_gym.envs.formation.observations import Feature, row_norms
 from formation_gym.envs.formation.tasks import FormationStart, FormationTask, TaskView, Verdict, check_positive
 from formation_gym.envs.single.actions import Arena
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
@@ -90,7 +90,7 @@ class KeepTask(FormationTask):
         if not shaped or not np.isfinite(self.route).all() or np.any(self.route[:, 2] <= 0):
             raise ConfigError("route", route, "must be >= 2 waypoints (x, y, z) m, finite, above the ground")
         legs = np.diff(self.route, axis=0)
-        self._leg_length = np.linalg.norm(legs, axis=1)
+        self._leg_length = row_norms(legs)
         if np.any(self._leg_length < 1e-6):
             raise ConfigError("route", route, "consecutive waypoints must differ")
         self._leg_unit = legs / self._leg_length[:, None]
@@ -142,7 +142,7 @@ class KeepTask(FormationTask):
 
     def view(self, time_s: float, states: VehicleStates) -> TaskView:
         targets, velocities = self._targets(time_s, states)
-        error = np.linalg.norm(targets - states.position, axis=1)
+        error = row_norms(targets - states.position)
         progress = min(self.speed_m_s * time_s / self.length_m, 1.0)
         features = np.column_stack([np.full(self.num_agents, progress), (np.arange(self.num_agents) == 0).astype(float)])
         mean_error = self._error_sum / self._steps if self._steps else error
@@ -150,7 +150,7 @@ class KeepTask(FormationTask):
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> Verdict:
         targets, _ = self._targets(time_s, states)
-        error = np.linalg.norm(targets - states.position, axis=1)
+        error = row_norms(targets - states.position)
         self._error_sum += error
         self._steps += 1
         finished = self.speed_m_s * time_s >= self.length_m

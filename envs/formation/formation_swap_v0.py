@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
-from formation_gym.envs.formation.observations import Feature
+from formation_gym.envs.formation.observations import Feature, row_norms
 from formation_gym.envs.formation.tasks import (
     SUCCESS_BONUS,
     Approach,
@@ -77,7 +77,7 @@ class SwapTask(FormationTask):
         jitter = rng.uniform(-self.start_jitter_m, self.start_jitter_m, size=(self.num_agents, 2)) if self.start_jitter_m else 0.0
         positions = self.starts.copy()
         positions[:, :2] += jitter
-        distance = np.linalg.norm(self.goals - positions, axis=1)
+        distance = row_norms(self.goals - positions)
         self._approach.rebase(distance)
         self._initial_distance = np.maximum(distance, self.acceptance_radius_m)
         return FormationStart(positions=positions, yaws=np.zeros(self.num_agents))
@@ -88,7 +88,7 @@ class SwapTask(FormationTask):
     def _distance(self, states: VehicleStates) -> np.ndarray:
         """(N,) distances to the goals, m (computed once per states: view and evaluate share them)."""
         if states is not self._distance_of[0]:
-            self._distance_of = (states, np.linalg.norm(self.goals - states.position, axis=1))
+            self._distance_of = (states, row_norms(self.goals - states.position))
         return self._distance_of[1]
 
     def view(self, time_s: float, states: VehicleStates) -> TaskView:

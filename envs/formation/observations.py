@@ -37,7 +37,13 @@ import functools
 import numpy as np
 from gymnasium import spaces
 
-from formation_gym.envs.single.observations import POSITION_LIMIT_M, VELOCITY_LIMIT_M_S, ObservationLayout
+from formation_gym.envs.single.observations import (
+    POSITION_LIMIT_M,
+    VELOCITY_LIMIT_M_S,
+    ObservationLayout,
+    clip_to_float32,
+)
+from formation_gym.envs.world.spec import Obstacle
 from formation_gym.errors import ConfigError
 
 #: Values per neighbour slot.
@@ -59,6 +65,12 @@ class Feature:
     size: int
     low: float
     high: float
+
+
+def row_norms(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms along the last axis: the bits of ``np.linalg.norm(vectors, axis=-1)``, without its
+    Python wrapper (it computes this very sum of squares)."""
+    return np.sqrt(np.add.reduce(vectors * vectors, axis=-1))
 
 
 def pairwise_distances(position: np.ndarray) -> np.ndarray:
@@ -126,6 +138,12 @@ class FormationLayout:
 
     def neighbour_features(self, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray) -> np.ndarray:
         """(N, 8 S) neighbour slots from positions (N, 3) m, velocities (N, 3) m/s, world ENU, and their distance matrix."""
+        slots = np.empty((len(position), SLOT_SIZE * self.slots))
+        self._fill_neighbours(slots, position, velocity, distances)
+        return slots
+
+    def _fill_neighbours(self, out: np.ndarray, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray) -> None:
+        """Write the (N, 8 S) neighbour slots into ``out``."""
         count = len(position)
         rows = self._rows
         if self.mode is NeighbourMode.JOINT:
@@ -134,9 +152,9 @@ class FormationLayout:
         else:
             masked = np.where(distances <= self.comm_range_m, distances, np.inf)
             masked.ravel()[:: count + 1] = np.inf  # the diagonal (np.fill_diagonal's checks cost more)
-            chosen = np.argsort(masked, axis=1, kind="stable")[:, : min(self.slots, count - 1)]
+            chosen = masked.argsort(axis=1, kind="stable")[:, : min(self.slots, count - 1)]
             gap = masked[rows, chosen]
-        slots = np.empty((count, self.slots, SLOT_SIZE))
+        slots = out.reshape(count, self.slots, SLOT_SIZE)
         slots[:] = self._empty_slot
         block = slots[:, : chosen.shape[1]]
         np.subtract(position[chosen], position[:, None, :], out=block[..., 0:3])
@@ -145,7 +163,6 @@ class FormationLayout:
         block[..., 7] = 1.0
         if self.mode is NeighbourMode.RANGE and not np.isfinite(gap).all():
             block[~np.isfinite(gap)] = self._empty_slot
-        return slots.reshape(count, -1)
 
     @functools.cached_property
     def _rows(self) -> np.ndarray:
@@ -157,10 +174,24 @@ class FormationLayout:
         return np.array([0.0] * 6 + [self.comm_range_m, 0.0])
 
     def build(
-        self, own: np.ndarray, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray, features: np.ndarray
+        self,
+        packed_states: np.ndarray,
+        target_position: np.ndarray,
+        target_velocity: np.ndarray,
+        obstacles: tuple[Obstacle, ...],
+        soc: np.ndarray,
+        origin: np.ndarray,
+        distances: np.ndarray,
+        features: np.ndarray,
     ) -> np.ndarray:
-        """(N, size) float32 observations from the own blocks (N, D0) and the task features (N, F)."""
-        matrix = np.concatenate([own, self.neighbour_features(position, velocity, distances), features], axis=1)
+        """(N, size) float32 observations: the own blocks (the arguments of
+        :meth:`ObservationLayout.build_many <formation_gym.envs.single.observations.ObservationLayout.build_many>`),
+        the neighbour slots from the states and their (N, N) ``distances``, and the task ``features`` (N, F);
+        written into one array and clipped once."""
+        matrix = np.empty((len(packed_states), self.size))
+        own, slots = self.own.size, SLOT_SIZE * self.slots
+        self.own.fill(matrix[:, :own], packed_states, target_position, target_velocity, obstacles, soc, origin)
+        self._fill_neighbours(matrix[:, own : own + slots], packed_states[:, 0:3], packed_states[:, 3:6], distances)
+        matrix[:, own + slots :] = features
         low, high = self._bounds
-        np.maximum(matrix, low, out=matrix)  # the ufuncs: cheaper than np.clip's dispatch on small arrays
-        return np.minimum(matrix, high, out=matrix).astype(np.float32)
+        return clip_to_float32(matrix, low, high)

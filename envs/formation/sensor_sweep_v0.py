@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
-from formation_gym.envs.formation.observations import Feature
+from formation_gym.envs.formation.observations import Feature, row_norms
 from formation_gym.envs.formation.tasks import (
     SUCCESS_BONUS,
     Approach,
@@ -104,18 +104,18 @@ class SweepTask(FormationTask):
         waiting = ~self.complete
         if waiting.any():
             overhead = self.sensors[waiting] + np.array([0.0, 0.0, self.altitude_m])
-            horizontal = np.linalg.norm(overhead[None, :, :2] - position[:, None, :2], axis=2)
+            horizontal = row_norms(overhead[None, :, :2] - position[:, None, :2])
             self._targets = overhead[np.argmin(horizontal, axis=1)]
         else:
             self._targets = self.pads
-        self._approach.rebase(np.linalg.norm(self._targets - position, axis=1))
+        self._approach.rebase(row_norms(self._targets - position))
         collected = float(np.mean(np.minimum(self.uploaded_s / self.upload_time_s, 1.0)))
         home = self.pads - position
         features = np.column_stack([np.full(self.num_agents, collected), home])
         metrics = {
             "data_collected": np.full(self.num_agents, collected),
             "sensors_complete": np.full(self.num_agents, float(self.complete.sum())),
-            "home_distance_m": np.linalg.norm(home, axis=1),
+            "home_distance_m": row_norms(home),
         }
         return TaskView(self._targets.copy(), np.zeros_like(self._targets), features, metrics)
 
@@ -127,8 +127,8 @@ class SweepTask(FormationTask):
         self.uploaded_s = self.uploaded_s + upload
         share = in_range / np.maximum(in_range.sum(axis=0, keepdims=True), 1)
         credit = share @ (upload / self.upload_time_s)
-        reward = SENSOR_BONUS * credit + self._approach.step(np.linalg.norm(self._targets - states.position, axis=1))
-        home = np.linalg.norm(self.pads - states.position, axis=1) < self.acceptance_radius_m
+        reward = SENSOR_BONUS * credit + self._approach.step(row_norms(self._targets - states.position))
+        home = row_norms(self.pads - states.position) < self.acceptance_radius_m
         done = bool(self.complete.all())
         success = done and bool(home.all())
         progress = (float(self.complete.sum()) + (float(home.sum()) if done else 0.0)) / (self.n_sensors + self.num_agents)

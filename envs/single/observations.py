@@ -112,7 +112,7 @@ class ObservationLayout:
         soc: np.ndarray,
         origin: np.ndarray,
     ) -> np.ndarray:
-        """(N, size) float32 observations of N vehicles (see the module table).
+        """(N, size) float32 observations of N vehicles (see the module table), clipped into the bounds.
 
         Args:
             packed_states: (N, >= 13) state rows laid out as ``VehicleStates.packed`` (position, velocity,
@@ -124,6 +124,22 @@ class ObservationLayout:
             origin: (3,) task origin, world ENU, m.
         """
         out = np.empty((len(packed_states), self.size))
+        self.fill(out, packed_states, target_position, target_velocity, obstacles, soc, origin)
+        low, high = self._clip_bounds
+        return clip_to_float32(out, low, high)
+
+    def fill(
+        self,
+        out: np.ndarray,
+        packed_states: np.ndarray,
+        target_position: np.ndarray,
+        target_velocity: np.ndarray,
+        obstacles: tuple[Obstacle, ...],
+        soc: np.ndarray,
+        origin: np.ndarray,
+    ) -> None:
+        """Write the unclipped float64 observations into ``out`` (N, size) (arguments of :meth:`build_many`):
+        for layouts that hold this one as a block (the formation observation)."""
         out[:, 0:13] = packed_states[:, STATE_COLUMNS]
         out[:, 0:3] -= origin
         np.subtract(target_position, packed_states[:, 0:3], out=out[:, 13:16])
@@ -133,11 +149,7 @@ class ObservationLayout:
             features[:] = [self.nearest(point, obstacles) for point in packed_states[:, 0:3]]
         else:
             features[:] = self._no_obstacle_features
-        out[:, -1] = soc
-        low, high = self._clip_bounds
-        # The ufuncs themselves: np.clip's Python dispatch costs more than the clipping of 32 values.
-        np.maximum(out, low, out=out)
-        return np.minimum(out, high, out=out).astype(np.float32)
+        out[:, self.size - 1] = soc
 
     def nearest(self, position: np.ndarray, obstacles: tuple[Obstacle, ...]) -> np.ndarray:
         """(4 K,) offsets to and distances of the nearest obstacle surface points within R."""
@@ -151,6 +163,13 @@ class ObservationLayout:
         for slot, (distance, offset) in enumerate(found):
             features[4 * slot : 4 * slot + 4] = [*offset, distance]
         return features
+
+
+def clip_to_float32(values: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """``values`` (float64, clipped in place into [low, high]) as float32."""
+    # The ufuncs themselves: np.clip's Python dispatch costs more than clipping a few dozen values.
+    np.maximum(values, low, out=values)
+    return np.minimum(values, high, out=values).astype(np.float32)
 
 
 def closest_point(obstacle: Obstacle, point: np.ndarray) -> np.ndarray:

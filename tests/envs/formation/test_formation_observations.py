@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from formation_gym.envs.formation.observations import SLOT_SIZE, Feature, FormationLayout, NeighbourMode, pairwise_distances
+from formation_gym.envs.formation.observations import (
+    SLOT_SIZE,
+    Feature,
+    FormationLayout,
+    NeighbourMode,
+    pairwise_distances,
+    row_norms,
+)
 from formation_gym.errors import ConfigError
 
 POSITIONS = np.array([[0.0, 0.0, 2.0], [0.0, 2.0, 2.0], [1.0, 0.0, 2.0], [5.0, 0.0, 2.0]])
@@ -45,13 +52,20 @@ def test_more_slots_than_neighbours_are_padded():
 
 def test_built_observations_lie_in_the_space_and_clip():
     layout = FormationLayout(4, NeighbourMode.RANGE, neighbours=2, comm_range_m=3.0, features=(Feature("f", 2, 0.0, 1.0),))
-    own = np.zeros((4, layout.own.size))
+    packed = np.zeros((4, 24))
+    packed[:, 0:3], packed[:, 3:6], packed[:, 9] = POSITIONS, VELOCITIES, 1.0  # level attitude
+    packed[0, 10] = 80.0  # a body rate beyond the bounds: clipped to 50 rad/s
     features = np.array([[0.5, 7.0]] * 4)  # 7 is out of bounds: clipped to 1
-    matrix = layout.build(own, POSITIONS, VELOCITIES, pairwise_distances(POSITIONS), features)
+    matrix = layout.build(packed, POSITIONS, np.zeros((4, 3)), (), np.ones(4), np.zeros(3), pairwise_distances(POSITIONS), features)
     assert matrix.shape == (4, layout.size) == (4, layout.own.size + 2 * SLOT_SIZE + 2)
     assert matrix.dtype == np.float32
     assert all(layout.box_space().contains(row) for row in matrix)
     np.testing.assert_allclose(matrix[:, -2:], [[0.5, 1.0]] * 4)
+    # The own block is the single-UAV observation, the neighbour slots those of neighbour_features.
+    np.testing.assert_array_equal(matrix[:, : layout.own.size], layout.own.build_many(packed, POSITIONS, np.zeros((4, 3)), (), np.ones(4), np.zeros(3)))
+    assert matrix[0, 10] == 50.0
+    slots = layout.neighbour_features(POSITIONS, VELOCITIES, pairwise_distances(POSITIONS)).astype(np.float32)
+    np.testing.assert_array_equal(matrix[:, layout.own.size : layout.own.size + 2 * SLOT_SIZE], slots)
 
 
 def test_distances_are_symmetric_with_a_zero_diagonal():
@@ -67,3 +81,9 @@ def test_bad_layout_arguments_name_the_field(field, kwargs):
     with pytest.raises(ConfigError) as error:
         FormationLayout(3, **kwargs)
     assert error.value.field == field
+
+
+@pytest.mark.parametrize("shape", [(2, 3), (16, 3), (4, 5, 2)])
+def test_row_norms_are_the_bits_of_numpys_norm(shape):
+    vectors = np.random.default_rng(3).normal(scale=40.0, size=shape)
+    np.testing.assert_array_equal(row_norms(vectors), np.linalg.norm(vectors, axis=-1))
