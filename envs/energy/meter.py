@@ -27,6 +27,9 @@ from formation_gym.envs.energy.battery import SECONDS_PER_HOUR, Battery
 from formation_gym.envs.energy.models import EnergyModel
 from formation_gym.envs.world.states import PACKED_WIDTH, STATE_FIELDS
 
+#: The energy entries of an env's ``info``, per vehicle: W, Wh, 1, V, A, bool.
+INFO_KEYS = ("power_w", "energy_wh", "soc", "voltage_v", "current_a", "depleted")
+
 
 class RotorStates(Protocol):
     """The fields of the world's ``VehicleStates`` that the meter reads."""
@@ -163,19 +166,21 @@ class EnergyMeter:
 
     def info(self, vehicle: int) -> dict[str, float | bool]:
         """The ``info`` entries of one vehicle: power_w, energy_wh, soc, voltage_v, current_a, depleted."""
-        return self.infos()[vehicle]
+        battery = self.battery
+        values = (
+            float(self._power[vehicle]), float(self._energy_j[vehicle] / SECONDS_PER_HOUR), float(battery.soc[vehicle]),
+            float(battery.voltage[vehicle]), float(battery.current[vehicle]), bool(battery.depleted[vehicle]),
+        )
+        return dict(zip(INFO_KEYS, values))
 
     def infos(self) -> list[dict[str, float | bool]]:
         """:meth:`info` for every vehicle, in order."""
+        return [dict(zip(INFO_KEYS, values)) for values in zip(*(column.tolist() for column in self._info_columns()))]
+
+    def _info_columns(self) -> tuple[np.ndarray, ...]:
+        """(N,) arrays in :data:`INFO_KEYS` order."""
         battery = self.battery
-        columns = (
-            self._power.tolist(), (self._energy_j / SECONDS_PER_HOUR).tolist(), battery.soc.tolist(),
-            battery.voltage.tolist(), battery.current.tolist(), battery.depleted.tolist(),
-        )
-        return [
-            {"power_w": power, "energy_wh": energy, "soc": soc, "voltage_v": voltage, "current_a": current, "depleted": depleted}
-            for power, energy, soc, voltage, current, depleted in zip(*columns)
-        ]
+        return (self._power, self._energy_j / SECONDS_PER_HOUR, battery.soc, battery.voltage, battery.current, battery.depleted)
 
     def describe(self) -> dict[str, Any]:
         """The energy recipe for a result file: model id/version/params, battery params and dt."""

@@ -27,6 +27,9 @@ from formation_gym.firmware import ArmRequest, Status
 #: Default agent rate, Hz (the thesis updated its reference every 40 ms).
 DEFAULT_AGENT_HZ = 25
 
+#: The firmware's crash flag as a plain int (an IntFlag's ``&`` runs in Python).
+CRASHED_BIT = int(Status.CRASHED)
+
 #: Render camera distance from the vehicle, m.
 CAMERA_DISTANCE_M = 4.0
 
@@ -126,7 +129,7 @@ class SingleUAVEnv(gym.Env):
         self._target = self.task.target(self._time_s, states)
         outcome = outcome_of(
             collisions,
-            crashed=bool(int(self.stack.status[0]) & Status.CRASHED),
+            crashed=bool(int(self.stack.status[0]) & CRASHED_BIT),
             outside=not self._inside_arena(states.position[0]),
             depleted=bool(self.stack.meter.depleted[0]),
         )
