@@ -46,6 +46,7 @@ from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome, collision_info, 
 from formation_gym.envs.rendering import aim_gui_camera, camera_frame, framing
 from formation_gym.envs.single.actions import ActionCodec, ActionType
 from formation_gym.envs.single.env import DEFAULT_AGENT_HZ
+from formation_gym.envs.single.observations import ObservationInputs
 from formation_gym.envs.world import AeroEffect, Backend, CollisionEvent, VehicleStates, WindSpec
 from formation_gym.errors import ConfigError
 from formation_gym.firmware import ArmRequest, Status
@@ -273,10 +274,11 @@ class FormationEnv(ParallelEnv):
     def _observations(self, states: VehicleStates, distances: np.ndarray) -> dict[str, np.ndarray]:
         view = self._view
         assert view is not None
-        matrix = self.layout.build(
+        inputs = ObservationInputs(
             states.packed, view.target_position, view.target_velocity, self.stack.world.spec.obstacles,
-            self.stack.meter.soc, self.task.origin, distances, view.features,
+            self.stack.meter.soc, self.task.origin,
         )
+        matrix = self.layout.build(inputs, distances, view.features)
         return dict(zip(self.agents, matrix))
 
     def _infos(

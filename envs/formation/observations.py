@@ -40,10 +40,10 @@ from gymnasium import spaces
 from formation_gym.envs.single.observations import (
     POSITION_LIMIT_M,
     VELOCITY_LIMIT_M_S,
+    ObservationInputs,
     ObservationLayout,
     clip_to_float32,
 )
-from formation_gym.envs.world.spec import Obstacle
 from formation_gym.errors import ConfigError
 
 #: Values per neighbour slot.
@@ -173,24 +173,14 @@ class FormationLayout:
         """An unused neighbour slot: no offset, no velocity, the range as distance, not present."""
         return np.array([0.0] * 6 + [self.comm_range_m, 0.0])
 
-    def build(
-        self,
-        packed_states: np.ndarray,
-        target_position: np.ndarray,
-        target_velocity: np.ndarray,
-        obstacles: tuple[Obstacle, ...],
-        soc: np.ndarray,
-        origin: np.ndarray,
-        distances: np.ndarray,
-        features: np.ndarray,
-    ) -> np.ndarray:
-        """(N, size) float32 observations: the own blocks (the arguments of
-        :meth:`ObservationLayout.build_many <formation_gym.envs.single.observations.ObservationLayout.build_many>`),
-        the neighbour slots from the states and their (N, N) ``distances``, and the task ``features`` (N, F);
-        written into one array and clipped once."""
+    def build(self, inputs: ObservationInputs, distances: np.ndarray, features: np.ndarray) -> np.ndarray:
+        """(N, size) float32 observations: the own blocks built from ``inputs``, the neighbour slots from the
+        states and their (N, N) ``distances``, and the task ``features`` (N, F); written into one array and
+        clipped once."""
+        packed_states = inputs.packed_states
         matrix = np.empty((len(packed_states), self.size))
         own, slots = self.own.size, SLOT_SIZE * self.slots
-        self.own.fill(matrix[:, :own], packed_states, target_position, target_velocity, obstacles, soc, origin)
+        self.own.fill(matrix[:, :own], inputs)
         self._fill_neighbours(matrix[:, own : own + slots], packed_states[:, 0:3], packed_states[:, 3:6], distances)
         matrix[:, own + slots :] = features
         low, high = self._bounds

@@ -18,7 +18,7 @@ from formation_gym.envs.flight import build_stack, ticks_per_agent_step
 from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome, collision_info, is_collision, on_ground, outcome_of
 from formation_gym.envs.rendering import camera_frame
 from formation_gym.envs.single.actions import ActionCodec, ActionType
-from formation_gym.envs.single.observations import ObservationLayout
+from formation_gym.envs.single.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.single.tasks.base import Target, Task
 from formation_gym.envs.world import Backend, CollisionEvent, WindSpec
 from formation_gym.errors import ConfigError
@@ -167,10 +167,11 @@ class SingleUAVEnv(gym.Env):
 
     def _observation(self) -> Any:
         target = self.current_target
-        vector = self.layout.build_many(
+        inputs = ObservationInputs(
             self.stack.states.packed, target.position, target.velocity, self.stack.world.spec.obstacles,
             self.stack.meter.soc, self.task.origin,
-        )[0]
+        )
+        vector = self.layout.build_many(inputs)[0]
         return self.layout.split(vector) if self.dict_observation else vector
 
     def _info(

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from typing import NamedTuple
 
 import numpy as np
 from gymnasium import spaces
@@ -35,6 +36,27 @@ RATE_LIMIT_RAD_S = 50.0
 #: Columns of a packed state row (``VehicleStates.packed``) in the order of the observation's first 13
 #: entries: position, attitude quaternion, velocity, body rates.
 STATE_COLUMNS = np.r_[0:3, 6:10, 3:6, 10:13]
+
+
+class ObservationInputs(NamedTuple):
+    """What the observations of N vehicles are built from (a tuple: one is made every step).
+
+    Attributes:
+        packed_states: (N, >= 13) state rows laid out as ``VehicleStates.packed`` (position, velocity,
+            quaternion, body rates first; world ENU, SI).
+        target_position: (N, 3) or (3,) target positions, world ENU, m.
+        target_velocity: (N, 3) or (3,) target velocities, world ENU, m/s.
+        obstacles: The world's obstacles.
+        soc: (N,) battery states of charge.
+        origin: (3,) task origin, world ENU, m.
+    """
+
+    packed_states: np.ndarray
+    target_position: np.ndarray
+    target_velocity: np.ndarray
+    obstacles: tuple[Obstacle, ...]
+    soc: np.ndarray
+    origin: np.ndarray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -103,53 +125,27 @@ class ObservationLayout:
     def _no_obstacle_features(self) -> np.ndarray:
         return self.nearest(np.zeros(3), ())
 
-    def build_many(
-        self,
-        packed_states: np.ndarray,
-        target_position: np.ndarray,
-        target_velocity: np.ndarray,
-        obstacles: tuple[Obstacle, ...],
-        soc: np.ndarray,
-        origin: np.ndarray,
-    ) -> np.ndarray:
-        """(N, size) float32 observations of N vehicles (see the module table), clipped into the bounds.
-
-        Args:
-            packed_states: (N, >= 13) state rows laid out as ``VehicleStates.packed`` (position, velocity,
-                quaternion, body rates first; world ENU, SI).
-            target_position: (N, 3) or (3,) target positions, world ENU, m.
-            target_velocity: (N, 3) or (3,) target velocities, world ENU, m/s.
-            obstacles: The world's obstacles.
-            soc: (N,) battery states of charge.
-            origin: (3,) task origin, world ENU, m.
-        """
-        out = np.empty((len(packed_states), self.size))
-        self.fill(out, packed_states, target_position, target_velocity, obstacles, soc, origin)
+    def build_many(self, inputs: ObservationInputs) -> np.ndarray:
+        """(N, size) float32 observations of N vehicles (see the module table), clipped into the bounds."""
+        out = np.empty((len(inputs.packed_states), self.size))
+        self.fill(out, inputs)
         low, high = self._clip_bounds
         return clip_to_float32(out, low, high)
 
-    def fill(
-        self,
-        out: np.ndarray,
-        packed_states: np.ndarray,
-        target_position: np.ndarray,
-        target_velocity: np.ndarray,
-        obstacles: tuple[Obstacle, ...],
-        soc: np.ndarray,
-        origin: np.ndarray,
-    ) -> None:
-        """Write the unclipped float64 observations into ``out`` (N, size) (arguments of :meth:`build_many`):
-        for layouts that hold this one as a block (the formation observation)."""
+    def fill(self, out: np.ndarray, inputs: ObservationInputs) -> None:
+        """Write the unclipped float64 observations into ``out`` (N, size): for layouts that hold this one as
+        a block (the formation observation)."""
+        packed_states, origin = inputs.packed_states, inputs.origin
         out[:, 0:13] = packed_states[:, STATE_COLUMNS]
         out[:, 0:3] -= origin
-        np.subtract(target_position, packed_states[:, 0:3], out=out[:, 13:16])
-        out[:, 16:19] = target_velocity
+        np.subtract(inputs.target_position, packed_states[:, 0:3], out=out[:, 13:16])
+        out[:, 16:19] = inputs.target_velocity
         features = out[:, 19 : 19 + 4 * self.nearest_obstacles]
-        if obstacles:
-            features[:] = [self.nearest(point, obstacles) for point in packed_states[:, 0:3]]
+        if inputs.obstacles:
+            features[:] = [self.nearest(point, inputs.obstacles) for point in packed_states[:, 0:3]]
         else:
             features[:] = self._no_obstacle_features
-        out[:, self.size - 1] = soc
+        out[:, self.size - 1] = inputs.soc
 
     def nearest(self, position: np.ndarray, obstacles: tuple[Obstacle, ...]) -> np.ndarray:
         """(4 K,) offsets to and distances of the nearest obstacle surface points within R."""
