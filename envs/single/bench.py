@@ -5,6 +5,10 @@ Cases (the flight stack, firmware and energy are always on):
 * ``hover_25hz`` (the default agent rate) and ``hover_50hz``: env steps/s of a slow climb with
   the default velocity action (episodes reset at truncation), with the real-time factor
   (simulated s per wall s) in ``real_time_factor``;
+* ``stack_25hz``: the env's bare flight stack flown as the 25 Hz case flies the env (:meth:`FlightStack.run`
+  of 10 ticks, the held command marked fresh each step as the env's are), steps/s; ``hover_25hz_layer``
+  repeats ``hover_25hz`` with it as the reference: its ``ratio`` (env over stack) is the fraction of an env
+  step spent in the flight stack, the rest being the env layer in Python;
 * ``reset``: ms per ``reset(seed=...)``;
 * reference ``limit_1quad``: the raw pybullet limit (stepSimulation plus the minimal
   per-quad calls) at the 250 Hz tick, as a real-time factor, timed interleaved with the env cases
@@ -28,6 +32,7 @@ import numpy as np
 
 import formation_gym  # noqa: F401  (registers the ids)
 from formation_gym.benchmarking import Better, BenchRecord, emit, interleaved_rates, published_scaled, time_repeats
+from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.world.bench import _RawClient
 from formation_gym.vehicles import load_vehicle
 
@@ -55,6 +60,18 @@ def _steps(env: gym.Env, count: int) -> None:
             env.reset(seed=0)
 
 
+def _stack_steps(env: SingleUAVEnv, count: int) -> None:
+    """``count`` agent steps of the env's bare flight stack, flown as :func:`_steps` flies the env: the climb,
+    from a reset at the start of every episode of the task's length."""
+    episode = round(env.task.time_limit_s * env.agent_hz)
+    for step in range(count):
+        if step % episode == 0:
+            env.reset(seed=0)
+            env.step(CLIMB_ACTION)  # arms the vehicle and sets the climb
+        env.stack.controller.mark_fresh()
+        env.stack.run(env.ticks_per_step)
+
+
 def main(args: argparse.Namespace) -> int:
     """Print the env bench as JSON lines."""
     steps = 100 if args.quick else 1000
@@ -64,6 +81,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         cases = {"limit_1quad": (lambda: raw.minimal_steps(ticks), ticks)}
         cases |= {f"hover_{hz}hz": (functools.partial(_steps, env, steps), steps) for hz, env in envs.items()}
+        cases["stack_25hz"] = (functools.partial(_stack_steps, envs[25].unwrapped, steps), steps)
         rates = interleaved_rates(cases, repeats=args.repeats)
         limit = BenchRecord(BENCH, "limit_1quad", "real_time_factor", tuple(rate * TICK_S for rate in rates["limit_1quad"]))
         records = [limit]
@@ -78,6 +96,9 @@ def main(args: argparse.Namespace) -> int:
                 "rtf_over_gpd_scaled": round(factor.median / gpd_scaled, 3),
             })
             records += [speed, factor]
+        stack = BenchRecord(BENCH, "stack_25hz", "steps/s", rates["stack_25hz"])
+        layer = BenchRecord(BENCH, "hover_25hz_layer", "steps/s", rates["hover_25hz"]).compared_to(stack)
+        records += [stack, layer]
         resets = tuple(1e3 * s for s in time_repeats(lambda: envs[25].reset(seed=1), repeats=max(args.repeats, 5)))
         records.append(BenchRecord(BENCH, "reset", "ms", resets, better=Better.LOWER))
     finally:
