@@ -10,9 +10,9 @@ Cases, each for N = 1, 4, 8 and 16 quads hovering 1 m apart in position hold
   as an env does (else the failsafe lands the fleet after 5 s), ticks/s; ``ratio`` is ours / limit,
   ``real_time_factor`` is ticks/s times the tick length.
 * ``tick_<N>quad_python_functions``: the same with the tick loop calling pybullet's Python
-  functions instead of its C API (:meth:`World.use_pybullet_python_functions`); ``ratio`` is
-  ``tick_<N>quad_c_api_gain`` repeats the C API case with this one as its reference (``ratio``:
-  the C API's gain).
+  functions instead of its C API (:meth:`World.use_pybullet_python_functions`), ticks/s;
+  ``tick_<N>quad_c_api_gain`` repeats ``tick_<N>quad`` with it as the reference (``ratio``: the
+  C API's gain).
 * ``firmware_step_<N>quad``, ``energy_update_<N>quad``, ``world_step_<N>quad``:
   each part of a tick alone, microseconds per call (lower is better); the world
   part runs at hover rotor speed after the other parts, as in ``bench physics``.

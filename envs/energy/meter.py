@@ -166,11 +166,9 @@ class EnergyMeter:
 
     def info(self, vehicle: int) -> dict[str, float | bool]:
         """The ``info`` entries of one vehicle: power_w, energy_wh, soc, voltage_v, current_a, depleted."""
-        battery = self.battery
-        values = (
-            float(self._power[vehicle]), float(self._energy_j[vehicle] / SECONDS_PER_HOUR), float(battery.soc[vehicle]),
-            float(battery.voltage[vehicle]), float(battery.current[vehicle]), bool(battery.depleted[vehicle]),
-        )
+        power, energy, soc, voltage, current, depleted = self._info_columns()
+        values = (float(power[vehicle]), float(energy[vehicle]), float(soc[vehicle]), float(voltage[vehicle]),
+                  float(current[vehicle]), bool(depleted[vehicle]))
         return dict(zip(INFO_KEYS, values))
 
     def infos(self) -> list[dict[str, float | bool]]:

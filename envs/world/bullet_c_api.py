@@ -2,11 +2,11 @@
 
 pybullet's Python functions are thin wrappers around the b3 C API
 (``PhysicsClientC_API.h``) that pybullet's own shared library exports. The C tick
-loop (``loop/fg_bullet_loop.c``) can submit the same commands directly, and fewer
-of them: one command holds every body's force and torque of a substep, and one
-state request per body gives its pose and its velocity (``getBasePositionAndOrientation``
-and ``getBaseVelocity`` each request the whole state). The results are bit for bit
-those of the Python functions (``tests/envs/world/test_bullet_c_api.py``).
+loop (``loop/fg_bullet_loop.c``) can submit the same commands directly, without
+their argument parsing and result tuples, and fewer of them: one state request per
+body gives its pose and its velocity (``getBasePositionAndOrientation`` and
+``getBaseVelocity`` each request the whole state). The results are bit for bit
+those of the Python functions (``tests/envs/world/test_world_loop.py``).
 
 What the library does not export is the table from Python client ids to C handles
 (``sPhysicsClients1``, a static array in ``pybullet.c``). Its address is found here
@@ -108,7 +108,8 @@ def _symbols(path: str, names: tuple[str, ...]) -> dict[str, tuple[int, int]]:
         return found
     for name in names:
         # Every place the name ends a string (names may share the tail of a longer one).
-        needle, offsets, at = name.encode() + b"\0", [], strings.find(name.encode() + b"\0")
+        needle = name.encode() + b"\0"
+        offsets, at = [], strings.find(needle)
         while at >= 0:
             offsets.append(at)
             at = strings.find(needle, at + 1)

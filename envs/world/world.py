@@ -313,15 +313,12 @@ class World:
         """
         flown, bad_command, bad_observer, contacts, least = self._required_loop().run(ticks, None, self._noise(ticks))
         self.time += flown * self.dt
+        seen = collision_events(contacts) if contacts else []
+        self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
         self._publish()
         if bad_command >= 0 or bad_observer >= 0:
             what = "rotor command of the controller" if bad_command >= 0 else "rotor state (thrusts, speeds, airspeed) of vehicle"
             raise NonFiniteInputError(what, max(bad_command, bad_observer))
-        if not contacts:
-            self.collisions = ()
-            return Flight((), flown, least)
-        seen = collision_events(contacts)
-        self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
         return Flight(tuple(event for _, event in seen), flown, least)
 
     def _required_loop(self) -> BulletLoop:
