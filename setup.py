@@ -87,7 +87,13 @@ setup(
             include_dirs=["envs/world/src"],
             extra_compile_args=C_FLAGS,
             libraries=["m"] if os.name != "nt" else [],
-        )
+        ),
+        Extension(
+            "formation_gym.envs.native._env_step",
+            sources=["envs/native/fg_env_step.c"],
+            extra_compile_args=C_FLAGS,
+            libraries=["m"] if os.name != "nt" else [],
+        ),
     ],
     cmdclass={"build_ext": BuildCTypes},
 )

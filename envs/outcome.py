@@ -49,9 +49,9 @@ def collision_info(event: CollisionEvent) -> dict[str, Any]:
 
 def outcome_of(collisions: tuple[CollisionEvent, ...], crashed: bool, outside: bool, depleted: bool) -> Outcome | None:
     """The terminal outcome of one vehicle this step, if any (collisions first)."""
-    if any(event.kind is not CollisionKind.GROUND for event in collisions):
+    if collisions and any(event.kind is not CollisionKind.GROUND for event in collisions):
         return Outcome.COLLISION
-    if crashed or any(event.impact_speed > CRASH_IMPACT_SPEED_M_S for event in collisions):
+    if crashed or (collisions and any(event.impact_speed > CRASH_IMPACT_SPEED_M_S for event in collisions)):
         return Outcome.CRASH
     if outside:
         return Outcome.OUT_OF_BOUNDS

@@ -165,11 +165,17 @@ class EnergyMeter:
         return self.battery.depleted
 
     def info(self, vehicle: int) -> dict[str, float | bool]:
-        """The ``info`` entries of one vehicle: power_w, energy_wh, soc, voltage_v, current_a, depleted."""
-        power, energy, soc, voltage, current, depleted = self._info_columns()
-        values = (float(power[vehicle]), float(energy[vehicle]), float(soc[vehicle]), float(voltage[vehicle]),
-                  float(current[vehicle]), bool(depleted[vehicle]))
-        return dict(zip(INFO_KEYS, values))
+        """The ``info`` entries of one vehicle: power_w, energy_wh, soc, voltage_v, current_a, depleted
+        (:data:`INFO_KEYS`, in that order; spelled out as one dict display, the fastest way to build it)."""
+        battery = self.battery
+        return {
+            "power_w": float(self._power[vehicle]),
+            "energy_wh": float(self._energy_j[vehicle]) / SECONDS_PER_HOUR,
+            "soc": float(battery.soc[vehicle]),
+            "voltage_v": float(battery.voltage[vehicle]),
+            "current_a": float(battery.current[vehicle]),
+            "depleted": bool(battery.depleted[vehicle]),
+        }
 
     def infos(self) -> list[dict[str, float | bool]]:
         """:meth:`info` for every vehicle, in order."""

@@ -134,6 +134,7 @@ class FormationEnv(ParallelEnv):
         self.metadata = {**self.metadata, "name": type(self).__module__.rsplit(".", 1)[-1], "render_fps": agent_hz}
         self.codec = ActionCodec(self.action_type, self.stack.vehicle, self.stack.controller, task.arena())
         self.layout = FormationLayout(count, mode, neighbours, comm_range_m, task.features)
+        self._own_writer = self.layout.own.writer(self.stack.world.spec.obstacles)
         self.possible_agents = [f"uav_{index}" for index in range(count)]
         self.agents: list[str] = []
         observation_space, action_space = self.layout.box_space(), self.codec.space
@@ -178,8 +179,7 @@ class FormationEnv(ParallelEnv):
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
             raise gym.error.ResetNeeded("call reset() before step() (the episode has ended)")
-        joint = self.codec.validate(self._stack_actions(actions), len(self.agents))
-        self._deliver(joint, self.task.links_lost(self._time_s))
+        self._deliver(self._stack_actions(actions), self.task.links_lost(self._time_s))
         collisions, step_min_separation = self._fly()
         self._time_s += self.ticks_per_step * self.stack.dt
         states = self.stack.states
@@ -258,12 +258,10 @@ class FormationEnv(ParallelEnv):
         return np.stack([np.asarray(actions[agent], dtype=np.float64).reshape(size) for agent in self.agents])
 
     def _deliver(self, joint: np.ndarray, lost: np.ndarray) -> None:
-        """Write the (N, k) commands; agents whose uplink is down (``lost``, (N,) bool) receive no packet."""
-        commands = self.stack.controller.commands
-        silent = commands[lost] if lost.any() else None
-        self.codec.apply(joint, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP)
-        if silent is not None:
-            commands[lost] = silent
+        """Check the (N, k) actions and write them as commands; agents whose uplink is down (``lost``, (N,)
+        bool) receive no packet."""
+        live = ~lost if lost.any() else None
+        self.codec.command(joint, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP, live)
         self._arm_pending = False
 
     def _fly(self) -> tuple[tuple[CollisionEvent, ...], float]:
@@ -274,11 +272,8 @@ class FormationEnv(ParallelEnv):
     def _observations(self, states: VehicleStates, distances: np.ndarray) -> dict[str, np.ndarray]:
         view = self._view
         assert view is not None
-        inputs = ObservationInputs(
-            states.packed, view.target_position, view.target_velocity, self.stack.world.spec.obstacles,
-            self.stack.meter.soc, self.task.origin,
-        )
-        matrix = self.layout.build(inputs, distances, view.features)
+        inputs = ObservationInputs(states.packed, view.target_position, view.target_velocity, self.stack.meter.soc, self.task.origin)
+        matrix = self.layout.build(self._own_writer, inputs, distances, view.features)
         return dict(zip(self.agents, matrix))
 
     def _infos(

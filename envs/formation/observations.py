@@ -42,7 +42,7 @@ from formation_gym.envs.single.observations import (
     VELOCITY_LIMIT_M_S,
     ObservationInputs,
     ObservationLayout,
-    clip_to_float32,
+    ObservationWriter,
 )
 from formation_gym.errors import ConfigError
 
@@ -173,15 +173,22 @@ class FormationLayout:
         """An unused neighbour slot: no offset, no velocity, the range as distance, not present."""
         return np.array([0.0] * 6 + [self.comm_range_m, 0.0])
 
-    def build(self, inputs: ObservationInputs, distances: np.ndarray, features: np.ndarray) -> np.ndarray:
-        """(N, size) float32 observations: the own blocks built from ``inputs``, the neighbour slots from the
-        states and their (N, N) ``distances``, and the task ``features`` (N, F); written into one array and
-        clipped once."""
+    def build(self, own: ObservationWriter, inputs: ObservationInputs, distances: np.ndarray, features: np.ndarray) -> np.ndarray:
+        """(N, size) float32 observations: the own blocks written by ``own`` (a writer of :attr:`own`'s layout)
+        from ``inputs``, the neighbour slots from the states and their (N, N) ``distances``, and the task
+        ``features`` (N, F); written into one array and clipped once."""
         packed_states = inputs.packed_states
         matrix = np.empty((len(packed_states), self.size))
-        own, slots = self.own.size, SLOT_SIZE * self.slots
-        self.own.fill(matrix[:, :own], inputs)
-        self._fill_neighbours(matrix[:, own : own + slots], packed_states[:, 0:3], packed_states[:, 3:6], distances)
-        matrix[:, own + slots :] = features
+        own_size, slots = self.own.size, SLOT_SIZE * self.slots
+        own.fill(matrix[:, :own_size], inputs)
+        self._fill_neighbours(matrix[:, own_size : own_size + slots], packed_states[:, 0:3], packed_states[:, 3:6], distances)
+        matrix[:, own_size + slots :] = features
         low, high = self._bounds
         return clip_to_float32(matrix, low, high)
+
+
+def clip_to_float32(values: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """``values`` (float64, clipped in place into [low, high]) as float32."""
+    # The ufuncs themselves: np.clip's Python dispatch costs more than clipping a few dozen values.
+    np.maximum(values, low, out=values)
+    return np.minimum(values, high, out=values).astype(np.float32)

@@ -41,6 +41,7 @@ import math
 import numpy as np
 from gymnasium import spaces
 
+from formation_gym.envs.native._env_step import ActionWriter
 from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.firmware import ArmRequest, FlightController, Mode
 from formation_gym.vehicles import VehicleParams
@@ -76,12 +77,50 @@ _MODES = {
 }
 
 
-def _hover_centred(action: np.ndarray, low: float, middle: float, high: float) -> np.ndarray:
-    return np.where(action >= 0.0, middle + action * (high - middle), middle + action * (middle - low))
-
-
 def _hover_centred_inverse(value: np.ndarray, low: float, middle: float, high: float) -> np.ndarray:
     return np.where(value >= middle, (value - middle) / (high - middle), (value - middle) / (middle - low))
+
+
+class ActionStatus(enum.IntEnum):
+    """What :meth:`ActionWriter.write <formation_gym.envs.native._env_step.ActionWriter>` found (C enum in
+    ``envs/native/fg_env_step.c``)."""
+
+    OK = 0
+    NON_FINITE = 1
+    OUT_OF_RANGE = 2
+    WRONG_SIZE = 3
+    UNSUPPORTED_BUFFER = 4
+
+
+@dataclasses.dataclass(frozen=True)
+class PacketField:
+    """One float64 of the uplink packet written from an action component ``a`` (clipped into [-1, 1]):
+    ``centre + a * (high_slope if a >= 0 else low_slope)``.
+
+    Attributes:
+        name: The packet field (``fg_command``).
+        index: Element of a vector field (0 for scalars).
+        source: The action component; -1 for a constant field (``centre``).
+        centre: Value at a = 0, in the field's unit.
+        high_slope: Change from a = 0 to a = 1.
+        low_slope: Change from a = -1 to a = 0.
+    """
+
+    name: str
+    index: int
+    source: int
+    centre: float
+    high_slope: float
+    low_slope: float
+
+    @classmethod
+    def symmetric(cls, name: str, index: int, source: int, scale: float) -> PacketField:
+        """s(a; scale) = a * scale."""
+        return cls(name, index, source, 0.0, scale, scale)
+
+    @classmethod
+    def constant(cls, name: str, index: int, value: float) -> PacketField:
+        return cls(name, index, -1, value, 0.0, 0.0)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -127,76 +166,83 @@ class ActionCodec:
         self.max_tilt = settings.max_tilt
         self.max_yaw_rate = settings.max_yaw_rate
         self._wrench_inverse = np.linalg.inv(vehicle.thrust_to_wrench)
+        self._writer = self._make_writer()
 
     @property
     def space(self) -> spaces.Box:
         """The action space of one vehicle: [-1, 1]^k, float32."""
         return spaces.Box(-1.0, 1.0, shape=(self.action_type.size,), dtype=np.float32)
 
-    def validate(self, action: np.ndarray, count: int) -> np.ndarray:
-        """``action`` as a float64 (count, k) array.
+    def command(self, action: np.ndarray, arm: ArmRequest = ArmRequest.KEEP, live: np.ndarray | None = None) -> None:
+        """Check a normalised action of the N vehicles (N x k values, float32 or float64, any shape) and write
+        it into the controller as one fresh packet per vehicle (per live vehicle if ``live``, (N,) bool, is
+        given: the others receive nothing). ``arm`` rides along in the packets (the envs send ARM with the
+        first action of an episode). Components within float32 rounding of [-1, 1] are clipped.
 
         Raises:
-            NonFiniteInputError: On NaN or inf.
-            ConfigError: On a wrong shape or a component outside [-1, 1] (beyond float32 rounding).
+            NonFiniteInputError: On NaN or inf (nothing is written).
+            ConfigError: On a wrong size, a non-numeric action or a component outside [-1, 1] (nothing is written).
         """
-        array = np.asarray(action, dtype=np.float64)
-        if array.size != count * self.action_type.size:
-            raise ConfigError("action", np.shape(action), f"must hold {count} x {self.action_type.size} values")
-        array = array.reshape(count, self.action_type.size)
-        values = array.ravel().tolist()  # Python's min, max and sum beat NumPy's dispatch on a few values
-        low, high = min(values), max(values)
-        if low >= -1.0 and high <= 1.0 and not math.isnan(sum(values)):  # min and max may step over a NaN
-            return array
-        if not np.isfinite(array).all():
+        status = ActionStatus(self._writer.write(action, int(arm), live))
+        if status is ActionStatus.UNSUPPORTED_BUFFER:
+            try:
+                converted = np.ascontiguousarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ConfigError("action", action, "must be an array of numbers") from None
+            status = ActionStatus(self._writer.write(converted, int(arm), live))
+        if status is ActionStatus.OK:
+            return
+        if status is ActionStatus.NON_FINITE:
             raise NonFiniteInputError("action", action)
-        if low < -1.0 - 1e-6 or high > 1.0 + 1e-6:
-            raise ConfigError("action", action, "components must lie in [-1, 1] (the action space)")
-        return np.clip(array, -1.0, 1.0)
+        if status is ActionStatus.WRONG_SIZE:
+            count = self.controller.num_vehicles
+            raise ConfigError("action", np.shape(action), f"must hold {count} x {self.action_type.size} values")
+        raise ConfigError("action", action, "components must lie in [-1, 1] (the action space)")
 
-    def apply(self, action: np.ndarray, arm: ArmRequest = ArmRequest.KEEP) -> None:
-        """Write the commands for a validated (N, k) action into the controller (one fresh packet each).
-
-        ``arm`` rides along in the packet (the env sends ARM with the first action of an episode).
-        """
-        kind, fc = self.action_type, self.controller
+    def _plan(self) -> tuple[list[PacketField], tuple[np.ndarray, float] | None]:
+        """The packet fields of this action type (module table) and, for THRUST_MOMENTS, the mixer
+        (inverse thrust-to-wrench matrix, thrust coefficient N s^2/rad^2)."""
+        kind, vehicle = self.action_type, self.vehicle
+        thrust = PacketField("thrust", 0, 0, vehicle.weight, self.max_thrust - vehicle.weight, vehicle.weight)
         if kind is ActionType.ROTOR_SPEEDS:
-            speeds = _hover_centred(action, 0.0, self.vehicle.hover_rotor_speed, self.vehicle.airframe.max_rotor_speed)
-            fc.command(Mode.DIRECT_MOTORS, arm=arm, rotor_speeds=speeds)
-        elif kind is ActionType.THRUST_MOMENTS:
-            speeds = self.mix(self.thrust(action[:, 0]), action[:, 1:4] * self.max_moments)
-            fc.command(Mode.DIRECT_MOTORS, arm=arm, rotor_speeds=speeds)
-        elif kind is ActionType.ATTITUDE:
-            fc.command(
-                Mode.ATTITUDE, arm=arm, thrust=self.thrust(action[:, 0]), roll=action[:, 1] * self.max_tilt,
-                pitch=action[:, 2] * self.max_tilt, yaw=action[:, 3] * math.pi,
-            )
-        elif kind is ActionType.VELOCITY:
-            fc.command(
-                Mode.VELOCITY, arm=arm, velocity=action[:, 0:3] * self.max_speed, yaw_rate=action[:, 3] * self.max_yaw_rate
-            )
+            hover, top = vehicle.hover_rotor_speed, vehicle.airframe.max_rotor_speed
+            return [PacketField("rotor_speeds", i, i, hover, top - hover, hover) for i in range(4)], None
+        if kind is ActionType.THRUST_MOMENTS:
+            # The affine stage gives (T, tau_x, tau_y, tau_z); the mixer turns them into the four rotor speeds.
+            wrench = [PacketField("rotor_speeds", 0, 0, thrust.centre, thrust.high_slope, thrust.low_slope)]
+            wrench += [PacketField.symmetric("rotor_speeds", j, j, float(self.max_moments[j - 1])) for j in range(1, 4)]
+            return wrench, (self._wrench_inverse, vehicle.airframe.thrust_coefficient)
+        if kind is ActionType.ATTITUDE:
+            return [
+                thrust, PacketField.symmetric("roll", 0, 1, self.max_tilt), PacketField.symmetric("pitch", 0, 2, self.max_tilt),
+                PacketField.symmetric("yaw", 0, 3, math.pi),
+            ], None
+        if kind is ActionType.VELOCITY:
+            fields = [PacketField.symmetric("velocity", j, j, float(self.max_speed[j])) for j in range(3)]
+            return fields + [PacketField.symmetric("yaw_rate", 0, 3, self.max_yaw_rate)], None
+        centre, half = self.arena.centre, self.arena.half_extent
+        fields = [PacketField("position", j, j, float(centre[j]), float(half[j]), float(half[j])) for j in range(3)]
+        if kind is ActionType.POSITION:
+            fields += [PacketField.constant(name, j, 0.0) for name in ("velocity", "acceleration") for j in range(3)]
+            yaw_source = 3
         else:
-            position = self.arena.centre + action[:, 0:3] * self.arena.half_extent
-            if kind is ActionType.POSITION:
-                velocity, acceleration, yaw = np.zeros_like(position), np.zeros_like(position), action[:, 3]
-            else:
-                velocity = action[:, 3:6] * self.max_speed
-                acceleration = action[:, 6:9] * self.max_acceleration
-                yaw = action[:, 9]
-            fc.command(
-                Mode.TRAJECTORY, arm=arm, position=position, velocity=velocity, acceleration=acceleration,
-                yaw=yaw * math.pi, yaw_rate=np.zeros(len(position)), yaw_acceleration=np.zeros(len(position)),
-            )
+            fields += [PacketField.symmetric("velocity", j, 3 + j, float(self.max_speed[j])) for j in range(3)]
+            fields += [PacketField.symmetric("acceleration", j, 6 + j, self.max_acceleration) for j in range(3)]
+            yaw_source = 9
+        fields += [PacketField.symmetric("yaw", 0, yaw_source, math.pi)]
+        return fields + [PacketField.constant("yaw_rate", 0, 0.0), PacketField.constant("yaw_acceleration", 0, 0.0)], None
 
-    def thrust(self, component: np.ndarray) -> np.ndarray:
-        """Collective thrust, N, from its normalised component."""
-        return _hover_centred(component, 0.0, self.vehicle.weight, self.max_thrust)
-
-    def mix(self, thrust: np.ndarray, moments: np.ndarray) -> np.ndarray:
-        """Rotor speeds (N, 4) rad/s for collective thrust (N,) N and body moments (N, 3) N*m."""
-        wrench = np.column_stack([thrust, moments])
-        rotor_thrusts = np.clip(wrench @ self._wrench_inverse.T, 0.0, None)
-        return np.sqrt(rotor_thrusts / self.vehicle.airframe.thrust_coefficient)
+    def _make_writer(self) -> ActionWriter:
+        fields, mix = self._plan()
+        packets = self.controller.commands
+        place = {name: packets.dtype.fields[name][1] for name in packets.dtype.names}
+        return ActionWriter(
+            packets.view(np.uint8), len(packets), self.action_type.size, len(fields),
+            np.array([(field.source, field.centre, field.high_slope, field.low_slope) for field in fields], dtype=np.float64),
+            np.array([place[field.name] + 8 * field.index for field in fields], dtype=np.float64),
+            None if mix is None else (np.ascontiguousarray(mix[0], dtype=np.float64).ravel(), float(mix[1])),
+            (int(self.action_type.mode), place["mode"], place["arm"], place["sequence"]),
+        )
 
     def encode_trajectory(self, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, yaw: np.ndarray) -> np.ndarray:
         """The normalised TRAJECTORY action (N, 10) for a physical reference (what planners feed).

@@ -30,6 +30,9 @@ DEFAULT_AGENT_HZ = 25
 #: The firmware's crash flag as a plain int (an IntFlag's ``&`` runs in Python).
 CRASHED_BIT = int(Status.CRASHED)
 
+#: The ``live`` mask of a vehicle whose radio link is down.
+NO_LINK = np.zeros(1, dtype=bool)
+
 #: Render camera distance from the vehicle, m.
 CAMERA_DISTANCE_M = 4.0
 
@@ -92,6 +95,7 @@ class SingleUAVEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": agent_hz}
         self.codec = ActionCodec(self.action_type, self.stack.vehicle, self.stack.controller, task.arena())
         self.layout = ObservationLayout()
+        self.writer = self.layout.writer(self.stack.world.spec.obstacles)
         self.dict_observation = dict_observation
         self.action_space = self.codec.space
         self.observation_space = self.layout.dict_space() if dict_observation else self.layout.box_space()
@@ -112,25 +116,30 @@ class SingleUAVEnv(gym.Env):
         self._time_s = 0.0
         states = self.stack.states
         self._target = self.task.target(0.0, states)
-        info = self._info((), progress=0.0, tracking_error=float(np.linalg.norm(self._target.position - states.position[0])), success=False, outcome=None)
+        info = self._info(
+            (), progress=0.0, tracking_error=float(np.linalg.norm(self._target.position - states.position[0])), success=False,
+            outcome=None, status=int(self.stack.status[0]),
+        )
         return self._observation(), info
 
     def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         if self._target is None:
             raise gym.error.ResetNeeded("call reset() before step()")
-        validated = self.codec.validate(action, 1)
-        if not self.task.links_lost(self._time_s):
-            self.codec.apply(validated, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP)
+        if self.task.links_lost(self._time_s):
+            self.codec.command(action, live=NO_LINK)  # checked, not received
+        else:
+            self.codec.command(action, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP)
             self._arm_pending = False
         collisions = self.stack.run(self.ticks_per_step)
         self._time_s += self.ticks_per_step * self.stack.dt
         states = self.stack.states
         verdict = self.task.evaluate(self._time_s, states, collisions)
         self._target = self.task.target(self._time_s, states)
+        status = int(self.stack.status[0])
         outcome = outcome_of(
             collisions,
-            crashed=bool(int(self.stack.status[0]) & CRASHED_BIT),
-            outside=not self._inside_arena(states.position[0]),
+            crashed=bool(status & CRASHED_BIT),
+            outside=not self._inside_arena(states.rows[0]),
             depleted=bool(self.stack.meter.depleted[0]),
         )
         if outcome is None and verdict.success:
@@ -139,7 +148,7 @@ class SingleUAVEnv(gym.Env):
         truncated = not terminated and self._time_s >= self.task.time_limit_s - 1e-9
         if truncated:
             outcome = Outcome.TIME_LIMIT
-        info = self._info(collisions, verdict.progress, verdict.tracking_error_m, verdict.success, outcome)
+        info = self._info(collisions, verdict.progress, verdict.tracking_error_m, verdict.success, outcome, status)
         if self.render_mode == "human":
             self.render()
         return self._observation(), verdict.reward, terminated, truncated, info
@@ -161,32 +170,31 @@ class SingleUAVEnv(gym.Env):
         return self._target
 
     # ------------------------------------------------------------------ internals
-    def _inside_arena(self, position: np.ndarray) -> bool:
-        """Inside the task's arena (as of the last reset) with the margin."""
-        return all(low <= value <= high for low, value, high in zip(self._arena_low, position.tolist(), self._arena_high))
+    def _inside_arena(self, row: list[float]) -> bool:
+        """Whether the position at the start of a state row (``VehicleStates.rows``) is inside the task's arena
+        (as of the last reset) with the margin."""
+        low, high = self._arena_low, self._arena_high
+        return low[0] <= row[0] <= high[0] and low[1] <= row[1] <= high[1] and low[2] <= row[2] <= high[2]
 
     def _observation(self) -> Any:
-        target = self.current_target
-        inputs = ObservationInputs(
-            self.stack.states.packed, target.position, target.velocity, self.stack.world.spec.obstacles,
-            self.stack.meter.soc, self.task.origin,
-        )
-        vector = self.layout.build_many(inputs)[0]
+        target, stack = self.current_target, self.stack
+        inputs = ObservationInputs(stack.states.packed, target.position, target.velocity, stack.meter.soc, self.task.origin)
+        vector = self.writer.build(inputs)[0]
         return self.layout.split(vector) if self.dict_observation else vector
 
     def _info(
         self, collisions: tuple[CollisionEvent, ...], progress: float, tracking_error: float, success: bool,
-        outcome: Outcome | None,
+        outcome: Outcome | None, status: int,
     ) -> dict[str, Any]:
         info: dict[str, Any] = self.stack.meter.info(0)
         info.update(
             time_s=self._time_s,
-            collisions=[collision_info(event) for event in collisions if is_collision(event)],
-            on_ground=on_ground(collisions, 0),
+            collisions=[collision_info(event) for event in collisions if is_collision(event)] if collisions else [],
+            on_ground=on_ground(collisions, 0) if collisions else False,
             progress=progress,
             tracking_error_m=tracking_error,
             is_success=success,
             outcome=None if outcome is None else outcome.value,
-            firmware_status=int(self.stack.status[0]),
+            firmware_status=status,
         )
         return info

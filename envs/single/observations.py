@@ -15,7 +15,8 @@ index      size   quantity                                                    un
 =========  =====  ==========================================================  =========
 
 Defaults K = 3, R = 5 m. Every component is clipped into the observation
-space's bounds, so observations always lie in the space.
+space's bounds, so observations always lie in the space. The vectors are
+written in C (:class:`ObservationWriter`), one call per step for all vehicles.
 """
 
 from __future__ import annotations
@@ -27,26 +28,23 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium import spaces
 
-from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, Obstacle
+from formation_gym.envs.native import _env_step
+from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, Obstacle, SphereObstacle
 
 POSITION_LIMIT_M = 1000.0
 VELOCITY_LIMIT_M_S = 50.0
 RATE_LIMIT_RAD_S = 50.0
 
-#: Columns of a packed state row (``VehicleStates.packed``) in the order of the observation's first 13
-#: entries: position, attitude quaternion, velocity, body rates.
-STATE_COLUMNS = np.r_[0:3, 6:10, 3:6, 10:13]
-
 
 class ObservationInputs(NamedTuple):
-    """What the observations of N vehicles are built from (a tuple: one is made every step).
+    """What the observations of N vehicles are built from (a tuple: one is made every step), in the order of
+    the C writer's arguments.
 
     Attributes:
         packed_states: (N, >= 13) state rows laid out as ``VehicleStates.packed`` (position, velocity,
             quaternion, body rates first; world ENU, SI).
         target_position: (N, 3) or (3,) target positions, world ENU, m.
         target_velocity: (N, 3) or (3,) target velocities, world ENU, m/s.
-        obstacles: The world's obstacles.
         soc: (N,) battery states of charge.
         origin: (3,) task origin, world ENU, m.
     """
@@ -54,7 +52,6 @@ class ObservationInputs(NamedTuple):
     packed_states: np.ndarray
     target_position: np.ndarray
     target_velocity: np.ndarray
-    obstacles: tuple[Obstacle, ...]
     soc: np.ndarray
     origin: np.ndarray
 
@@ -117,68 +114,62 @@ class ObservationLayout:
             start += size
         return result
 
-    @functools.cached_property
-    def _clip_bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.bounds()
+    def writer(self, obstacles: tuple[Obstacle, ...]) -> ObservationWriter:
+        """The writer of this layout's observations in a world with ``obstacles``."""
+        return ObservationWriter(self, obstacles)
 
-    @functools.cached_property
-    def _no_obstacle_features(self) -> np.ndarray:
-        return self.nearest(np.zeros(3), ())
 
-    def build_many(self, inputs: ObservationInputs) -> np.ndarray:
+#: Obstacle kind codes of the C writer's obstacle rows (``envs/native/fg_env_step.c``).
+OBSTACLE_KINDS = {BoxObstacle: 0, CylinderObstacle: 1, SphereObstacle: 2}
+
+
+def obstacle_rows(obstacles: tuple[Obstacle, ...]) -> np.ndarray:
+    """(M, 8) float64 rows (kind, parameters, zero padding) describing ``obstacles`` to the C writer: box
+    (lower, upper), cylinder (centre x y, radius, z_min, z_max), sphere (centre, radius); m."""
+    rows = np.zeros((len(obstacles), 8))
+    for row, obstacle in zip(rows, obstacles):
+        if isinstance(obstacle, BoxObstacle):
+            parameters = [*obstacle.lower, *obstacle.upper]
+        elif isinstance(obstacle, CylinderObstacle):
+            parameters = [*obstacle.center, obstacle.radius, obstacle.z_min, obstacle.z_max]
+        else:
+            parameters = [*obstacle.center, obstacle.radius]
+        row[0] = OBSTACLE_KINDS[type(obstacle)]
+        row[1 : 1 + len(parameters)] = parameters
+    return rows
+
+
+class ObservationWriter:
+    """Builds the observations of a layout in one world (its obstacles fixed), in C
+    (``envs/native/fg_env_step.c``).
+
+    The obstacle features are the nearest K points of the obstacles' surfaces (or the vehicle's own
+    position, inside one) within R, nearest first (ties by offset); distances are sqrt(x^2 + y^2 + z^2).
+
+    Args:
+        layout: The layout.
+        obstacles: The world's obstacles.
+    """
+
+    def __init__(self, layout: ObservationLayout, obstacles: tuple[Obstacle, ...]) -> None:
+        self.layout = layout
+        self.obstacles = tuple(obstacles)
+        low, high = layout.bounds()
+        self._native = _env_step.ObservationWriter(
+            layout.nearest_obstacles, layout.obstacle_radius_m, obstacle_rows(self.obstacles), len(self.obstacles),
+            low.astype(np.float64), high.astype(np.float64),
+        )
+
+    def build(self, inputs: ObservationInputs) -> np.ndarray:
         """(N, size) float32 observations of N vehicles (see the module table), clipped into the bounds."""
-        out = np.empty((len(inputs.packed_states), self.size))
+        out = np.empty((len(inputs.packed_states), self.layout.size), dtype=np.float32)
         self.fill(out, inputs)
-        low, high = self._clip_bounds
-        return clip_to_float32(out, low, high)
+        return out
 
     def fill(self, out: np.ndarray, inputs: ObservationInputs) -> None:
-        """Write the unclipped float64 observations into ``out`` (N, size): for layouts that hold this one as
-        a block (the formation observation)."""
-        packed_states, origin = inputs.packed_states, inputs.origin
-        out[:, 0:13] = packed_states[:, STATE_COLUMNS]
-        out[:, 0:3] -= origin
-        np.subtract(inputs.target_position, packed_states[:, 0:3], out=out[:, 13:16])
-        out[:, 16:19] = inputs.target_velocity
-        features = out[:, 19 : 19 + 4 * self.nearest_obstacles]
-        if inputs.obstacles:
-            features[:] = [self.nearest(point, inputs.obstacles) for point in packed_states[:, 0:3]]
-        else:
-            features[:] = self._no_obstacle_features
-        out[:, self.size - 1] = inputs.soc
-
-    def nearest(self, position: np.ndarray, obstacles: tuple[Obstacle, ...]) -> np.ndarray:
-        """(4 K,) offsets to and distances of the nearest obstacle surface points within R."""
-        radius, count = self.obstacle_radius_m, self.nearest_obstacles
-        found = sorted(
-            (float(np.linalg.norm(offset)), tuple(offset))
-            for offset in (closest_point(obstacle, position) - position for obstacle in obstacles)
-            if np.linalg.norm(offset) <= radius
-        )[:count]
-        features = np.tile([0.0, 0.0, 0.0, radius], count)
-        for slot, (distance, offset) in enumerate(found):
-            features[4 * slot : 4 * slot + 4] = [*offset, distance]
-        return features
-
-
-def clip_to_float32(values: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """``values`` (float64, clipped in place into [low, high]) as float32."""
-    # The ufuncs themselves: np.clip's Python dispatch costs more than clipping a few dozen values.
-    np.maximum(values, low, out=values)
-    return np.minimum(values, high, out=values).astype(np.float32)
-
-
-def closest_point(obstacle: Obstacle, point: np.ndarray) -> np.ndarray:
-    """The point of ``obstacle`` (surface or inside) closest to ``point``, world ENU, m (``point`` itself if inside)."""
-    if isinstance(obstacle, BoxObstacle):
-        return np.clip(point, obstacle.lower, obstacle.upper)
-    if isinstance(obstacle, CylinderObstacle):
-        centre = np.asarray(obstacle.center)
-        radial = point[:2] - centre
-        distance = float(np.linalg.norm(radial))
-        xy = point[:2] if distance <= obstacle.radius else centre + radial * (obstacle.radius / distance)
-        return np.array([*xy, np.clip(point[2], obstacle.z_min, obstacle.z_max)])
-    centre = np.asarray(obstacle.center)
-    offset = point - centre
-    distance = float(np.linalg.norm(offset))
-    return point.copy() if distance <= obstacle.radius else centre + offset * (obstacle.radius / distance)
+        """Write the observations into ``out``: clipped if it is (N, size) float32; unclipped if float64 rows
+        (N, >= size) (for layouts that hold this one as their first block)."""
+        try:
+            self._native.write(out, *inputs)
+        except TypeError:  # an input in another dtype or layout: convert it and retry
+            self._native.write(out, *(np.ascontiguousarray(value, dtype=np.float64) for value in inputs))

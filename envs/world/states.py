@@ -47,7 +47,7 @@ class VehicleStates:
             inflow through the rotor disks (positive when climbing).
     """
 
-    __slots__ = ("time", "packed")
+    __slots__ = ("time", "packed", "_rows")
 
     def __init__(self, time: float, packed: np.ndarray) -> None:
         if packed.ndim != 2 or packed.shape[1] != PACKED_WIDTH:
@@ -55,16 +55,27 @@ class VehicleStates:
         packed.setflags(write=False)
         self.time = time
         self.packed = packed
+        self._rows: list[list[float]] | None = None
 
     @classmethod
     def adopt(cls, time: float, packed: np.ndarray) -> VehicleStates:
         """Wrap a fresh (N, 24) float64 array that the caller hands over (the world's per-step snapshot):
         the checks of the constructor are the caller's."""
         states = object.__new__(cls)
-        packed.flags.writeable = False
+        packed.setflags(write=False)  # cheaper than writing through packed.flags
         states.time = time
         states.packed = packed
+        states._rows = None
         return states
+
+    @property
+    def rows(self) -> list[list[float]]:
+        """The packed state as Python lists, one row of :data:`PACKED_WIDTH` floats per vehicle (columns
+        :data:`STATE_FIELDS`), made once: per-step Python code reads a few values faster from these than
+        from NumPy views."""
+        if self._rows is None:
+            self._rows = self.packed.tolist()
+        return self._rows
 
     @classmethod
     def from_fields(cls, time: float, **fields: np.ndarray) -> VehicleStates:

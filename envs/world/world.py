@@ -313,13 +313,17 @@ class World:
         """
         flown, bad_command, bad_observer, contacts, least = self._required_loop().run(ticks, None, self._noise(ticks))
         self.time += flown * self.dt
-        seen = collision_events(contacts) if contacts else []
-        self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
+        if contacts:
+            seen = collision_events(contacts)
+            self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
+            every = tuple(event for _, event in seen)
+        else:
+            self.collisions = every = ()
         self._publish()
         if bad_command >= 0 or bad_observer >= 0:
             what = "rotor command of the controller" if bad_command >= 0 else "rotor state (thrusts, speeds, airspeed) of vehicle"
             raise NonFiniteInputError(what, max(bad_command, bad_observer))
-        return Flight(tuple(event for _, event in seen), flown, least)
+        return Flight(every, flown, least)
 
     def _required_loop(self) -> BulletLoop:
         if self._loop is None:

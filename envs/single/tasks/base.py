@@ -9,8 +9,10 @@ through :meth:`Task.prepare_controller` (e.g. to upload an on-board mission).
 from __future__ import annotations
 
 import abc
-import math
 import dataclasses
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,9 +30,8 @@ class Target:
     yaw: float
 
 
-@dataclasses.dataclass(frozen=True)
-class TaskStep:
-    """The task's verdict on one agent step.
+class TaskStep(NamedTuple):
+    """The task's verdict on one agent step (a tuple: one is made every step).
 
     Attributes:
         reward: The step's reward.
@@ -56,6 +57,13 @@ class Start:
 def tracking_reward(error_m: float, yaw_error_rad: float) -> float:
     """exp(-||e_p||) + 0.2 exp(-|e_psi|) - 0.2: 1 on target, about -0.2 far away (per agent step)."""
     return math.exp(-error_m) + 0.2 * math.exp(-abs(yaw_error_rad)) - 0.2
+
+
+def heading(quaternion: Sequence[float]) -> float:
+    """Heading of the body x axis projected on the world xy plane, rad, from a body-to-world quaternion
+    [x, y, z, w] given as Python floats (a row of ``VehicleStates.rows``)."""
+    x, y, z, w = quaternion
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def wrap_angle(angle: float) -> float:

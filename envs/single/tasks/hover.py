@@ -8,7 +8,7 @@ import numpy as np
 
 from formation_gym.envs.single.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, tracking_reward, wrap_angle
+from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, heading, tracking_reward, wrap_angle
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 
 HOLD_RADIUS_M = 0.1
@@ -54,10 +54,11 @@ class HoverTask(Task):
         return self._target
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> TaskStep:
-        position = states.position[0].tolist()
+        row = states.rows[0]
+        position = row[0:3]
         error = math.dist(self._goal, position)
-        yaw_error = wrap_angle(self.yaw - _yaw(states.quaternion[0]))
-        holding = error < HOLD_RADIUS_M and abs(yaw_error) < HOLD_YAW_RAD and math.hypot(*states.velocity[0].tolist()) < HOLD_SPEED_M_S
+        yaw_error = wrap_angle(self.yaw - heading(row[6:10]))
+        holding = error < HOLD_RADIUS_M and abs(yaw_error) < HOLD_YAW_RAD and math.hypot(*row[3:6]) < HOLD_SPEED_M_S
         step_s = time_s - self._last_time_s
         self._held_s = self._held_s + step_s if holding else 0.0
         self._last_time_s = time_s
@@ -69,12 +70,6 @@ class HoverTask(Task):
             # succeeding never returns less than hovering near the target until the time limit.
             reward += max(self.time_limit_s - time_s, 0.0) / step_s
         return TaskStep(reward, success, progress, error)
-
-
-def _yaw(quaternion: np.ndarray) -> float:
-    """Heading of the body x axis projected on the world xy plane, rad."""
-    x, y, z, w = quaternion.tolist()
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 class HoverEnv(SingleUAVEnv):

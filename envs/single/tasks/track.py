@@ -7,8 +7,7 @@ import numpy as np
 from formation_gym.envs.single.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.references import LINE_SEGMENT_S, LINE_WAYPOINTS, REFERENCES, SPIRAL_PERIOD_S, ReferenceName
-from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, tracking_reward, wrap_angle
-from formation_gym.envs.single.tasks.hover import _yaw
+from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, heading, tracking_reward, wrap_angle
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 from formation_gym.errors import ConfigError
 
@@ -52,7 +51,7 @@ class TrackTask(Task):
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> TaskStep:
         point = self.function(min(time_s, self.duration_s))
         error = float(np.linalg.norm(point.position - states.position[0]))
-        yaw_error = wrap_angle(point.yaw - _yaw(states.quaternion[0]))
+        yaw_error = wrap_angle(point.yaw - heading(states.rows[0][6:10]))
         success = time_s >= self.duration_s and error < FINAL_RADIUS_M
         return TaskStep(tracking_reward(error, yaw_error), success, min(time_s / self.duration_s, 1.0), error)
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from formation_gym.envs.missions import Mission, load_mission
@@ -83,7 +81,7 @@ class LinkLossTask(RouteTask):
         was_lost = self._lost
         self._lost = self._lost or self.next_index > self.loss_after_point
         if not was_lost:
-            return dataclasses.replace(step, success=False)
+            return step._replace(success=False)
         home_distance = float(np.linalg.norm(states.position[0, :2]))
         success = self._landed and home_distance <= self.home_radius_m
         return TaskStep(step.reward + (SUCCESS_BONUS if success else 0.0), success, step.progress, home_distance)

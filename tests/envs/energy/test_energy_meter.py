@@ -8,6 +8,7 @@ import pytest
 from formation_gym.errors import EnergyModelError, NonFiniteInputError
 from formation_gym.vehicles import load_vehicle
 from formation_gym.envs.energy import EnergyMeter, make_energy_model
+from formation_gym.envs.energy.meter import INFO_KEYS
 
 VEHICLE = load_vehicle()
 DT = 0.004
@@ -63,6 +64,10 @@ def test_energy_meter_info_dict_and_reset():
     assert [set(info) for info in infos] == [{"power_w", "energy_wh", "soc", "voltage_v", "current_a", "depleted"}] * 3
     assert infos[1]["power_w"] == meter.power_w[1] and infos[2]["soc"] < 1.0
     assert infos[0]["voltage_v"] * infos[0]["current_a"] == pytest.approx(infos[0]["power_w"], rel=1e-12)
+    # info(i) and infos()[i] hold the same values under the keys of INFO_KEYS, in its order (bit for bit).
+    for vehicle, info in enumerate(infos):
+        assert tuple(meter.info(vehicle)) == INFO_KEYS == tuple(info)
+        assert [repr(value) for value in meter.info(vehicle).values()] == [repr(value) for value in info.values()]
     meter.reset()
     expected = {"power_w": 0.0, "energy_wh": 0.0, "soc": 1.0, "current_a": 0.0, "depleted": False}
     assert meter.info(0) == {**expected, "voltage_v": pytest.approx(12.6)}

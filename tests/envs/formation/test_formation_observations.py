@@ -57,14 +57,15 @@ def test_built_observations_lie_in_the_space_and_clip():
     packed[:, 0:3], packed[:, 3:6], packed[:, 9] = POSITIONS, VELOCITIES, 1.0  # level attitude
     packed[0, 10] = 80.0  # a body rate beyond the bounds: clipped to 50 rad/s
     features = np.array([[0.5, 7.0]] * 4)  # 7 is out of bounds: clipped to 1
-    inputs = ObservationInputs(packed, POSITIONS, np.zeros((4, 3)), (), np.ones(4), np.zeros(3))
-    matrix = layout.build(inputs, pairwise_distances(POSITIONS), features)
+    inputs = ObservationInputs(packed, POSITIONS, np.zeros((4, 3)), np.ones(4), np.zeros(3))
+    own = layout.own.writer(())
+    matrix = layout.build(own, inputs, pairwise_distances(POSITIONS), features)
     assert matrix.shape == (4, layout.size) == (4, layout.own.size + 2 * SLOT_SIZE + 2)
     assert matrix.dtype == np.float32
     assert all(layout.box_space().contains(row) for row in matrix)
     np.testing.assert_allclose(matrix[:, -2:], [[0.5, 1.0]] * 4)
     # The own block is the single-UAV observation, the neighbour slots those of neighbour_features.
-    np.testing.assert_array_equal(matrix[:, : layout.own.size], layout.own.build_many(inputs))
+    np.testing.assert_array_equal(matrix[:, : layout.own.size], own.build(inputs))
     assert matrix[0, 10] == 50.0
     slots = layout.neighbour_features(POSITIONS, VELOCITIES, pairwise_distances(POSITIONS)).astype(np.float32)
     np.testing.assert_array_equal(matrix[:, layout.own.size : layout.own.size + 2 * SLOT_SIZE], slots)
