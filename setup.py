@@ -7,6 +7,9 @@
    the world's per-tick kernel in ``envs/world/src`` and the energy meter's in
    ``envs/energy/src`` likewise, for :mod:`formation_gym.envs.world.kernel` and
    :mod:`formation_gym.envs.energy.kernel`.
+3. Two CPython extension modules: the world's tick loop over pybullet
+   (``envs/world/loop``) and the envs' per-step arithmetic (``envs/native``: actions
+   into packets, states into observations).
 """
 
 from __future__ import annotations
@@ -90,7 +93,9 @@ setup(
         ),
         Extension(
             "formation_gym.envs.native._env_step",
-            sources=["envs/native/fg_env_step.c"],
+            sources=sorted(str(path.relative_to(ROOT)) for path in (ROOT / "envs/native").glob("*.c")),
+            include_dirs=["envs/native"],
+            depends=["envs/native/fg_env_step.h"],
             extra_compile_args=C_FLAGS,
             libraries=["m"] if os.name != "nt" else [],
         ),

@@ -6,6 +6,10 @@ import enum
 from typing import Any
 
 from formation_gym.envs.world import CollisionEvent, CollisionKind
+from formation_gym.firmware import Status
+
+#: The firmware's crash flag as a plain int, to test status words (an IntFlag's ``&`` runs in Python).
+CRASHED_BIT = int(Status.CRASHED)
 
 
 class Outcome(enum.Enum):

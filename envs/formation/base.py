@@ -40,22 +40,25 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from formation_gym.envs.flight import build_stack, ticks_per_agent_step
-from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode, pairwise_distances
+from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
-from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome, collision_info, is_collision, on_ground, outcome_of
+from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome, collision_info, is_collision, on_ground, outcome_of
 from formation_gym.envs.rendering import aim_gui_camera, camera_frame, framing
 from formation_gym.envs.single.actions import ActionCodec, ActionType
 from formation_gym.envs.single.env import DEFAULT_AGENT_HZ
 from formation_gym.envs.single.observations import ObservationInputs
 from formation_gym.envs.world import AeroEffect, Backend, CollisionEvent, VehicleStates, WindSpec
 from formation_gym.errors import ConfigError
-from formation_gym.firmware import ArmRequest, Status
+from formation_gym.firmware import ArmRequest
 
 #: Effects on by default: the wake of a vehicle above pushes down on those below it.
 DEFAULT_EFFECTS: tuple[str, ...] = (AeroEffect.DOWNWASH.value,)
 
 #: Which agent outcome ends the episode for the team, first match wins.
 TERMINAL_PRECEDENCE = (Outcome.COLLISION, Outcome.CRASH, Outcome.OUT_OF_BOUNDS, Outcome.BATTERY_EMPTY)
+
+#: Own outcomes that cost an agent the collision penalty.
+PENALISED = (Outcome.COLLISION, Outcome.CRASH)
 
 
 class FormationEnv(ParallelEnv):
@@ -134,16 +137,16 @@ class FormationEnv(ParallelEnv):
         self.metadata = {**self.metadata, "name": type(self).__module__.rsplit(".", 1)[-1], "render_fps": agent_hz}
         self.codec = ActionCodec(self.action_type, self.stack.vehicle, self.stack.controller, task.arena())
         self.layout = FormationLayout(count, mode, neighbours, comm_range_m, task.features)
-        self._own_writer = self.layout.own.writer(self.stack.world.spec.obstacles)
+        self.writer = self.layout.writer(self.stack.world.spec.obstacles)
         self.possible_agents = [f"uav_{index}" for index in range(count)]
         self.agents: list[str] = []
+        self._live: set[str] = set()
         observation_space, action_space = self.layout.box_space(), self.codec.space
         self.observation_spaces = {agent: observation_space for agent in self.possible_agents}
         self.action_spaces = {agent: action_space for agent in self.possible_agents}
         arena = task.arena()
-        self._arena_low = np.asarray(arena.lower) - ARENA_MARGIN_M
-        self._arena_high = np.asarray(arena.upper) + ARENA_MARGIN_M
-        self._diagonal = np.eye(count, dtype=bool)
+        self._arena_low = [float(value) - ARENA_MARGIN_M for value in arena.lower]
+        self._arena_high = [float(value) + ARENA_MARGIN_M for value in arena.upper]
         self._np_random: np.random.Generator | None = None
         self._time_s = 0.0
         self._episode_min_separation = np.inf
@@ -164,17 +167,18 @@ class FormationEnv(ParallelEnv):
         start = self.task.reset(self.np_random)
         states = self.stack.reset(start.positions, start.yaws, self.np_random)
         self.agents = list(self.possible_agents)
+        self._live = set(self.agents)
         self._arm_pending = True
         self._time_s = 0.0
-        distances = pairwise_distances(states.position)
         self._episode_min_separation = self.stack.world.min_separation_m
         self._view = self.task.view(0.0, states)
         count = len(self.agents)
+        observations, nearest = self._observations(states)
         infos = self._infos(
-            states, distances, [()] * count, [None] * count, None, progress=0.0, success=False,
-            task_reward=np.zeros(count), step_min_separation=self._episode_min_separation,
+            states, nearest, [()] * count, [None] * count, None, progress=0.0, success=False,
+            task_reward=[0.0] * count, step_min_separation=self._episode_min_separation, status=self.stack.status.tolist(),
         )
-        return self._observations(states, distances), infos
+        return observations, infos
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
@@ -185,38 +189,35 @@ class FormationEnv(ParallelEnv):
         states = self.stack.states
         verdict = self.task.evaluate(self._time_s, states, collisions)
         self._view = self.task.view(self._time_s, states)
-        per_agent: list[list[CollisionEvent]] = [[] for _ in self.agents]
+        count = len(self.agents)
+        per_agent: list[list[CollisionEvent]] = [[] for _ in range(count)]
         for event in collisions:
             per_agent[event.vehicle].append(event)
-        crashed, depleted = self.stack.has_status(Status.CRASHED).tolist(), self.stack.meter.depleted.tolist()
-        outside = ((states.position < self._arena_low) | (states.position > self._arena_high)).any(axis=1).tolist()
-        own = [
-            outcome_of(tuple(events), crashed[i], outside[i], depleted[i]) for i, events in enumerate(per_agent)
-        ]
-        team = next((outcome for outcome in TERMINAL_PRECEDENCE if outcome in own), None)
+        status = self.stack.status.tolist()
+        own = self._outcomes(states, per_agent, status)
+        team = None if own.count(None) == count else next((outcome for outcome in TERMINAL_PRECEDENCE if outcome in own), None)
         if team is None and verdict.success:
             team = Outcome.SUCCESS
         terminated = team is not None
         truncated = not terminated and self._time_s >= self.time_limit_s - 1e-9
         if truncated:
             team = Outcome.TIME_LIMIT
-        penalised = np.array([outcome in (Outcome.COLLISION, Outcome.CRASH) for outcome in own])
-        team_mean = np.add.reduce(verdict.reward) / len(verdict.reward)  # what ndarray.mean computes, without its wrapper
-        reward = (1.0 - self.team_weight) * verdict.reward + self.team_weight * team_mean
-        reward = reward - self.collision_penalty * penalised
-        distances = pairwise_distances(states.position)
+        task_rewards = verdict.reward.tolist() if isinstance(verdict.reward, np.ndarray) else [float(value) for value in verdict.reward]
+        keep, shared, penalty = 1.0 - self.team_weight, self.team_weight * (sum(task_rewards) / count), self.collision_penalty
+        reward = [keep * value + shared - penalty * (outcome in PENALISED) for value, outcome in zip(task_rewards, own)]
         self._episode_min_separation = min(self._episode_min_separation, step_min_separation)
+        observations, nearest = self._observations(states)
         infos = self._infos(
-            states, distances, per_agent, own, team, progress=verdict.progress, success=verdict.success,
-            task_reward=verdict.reward, step_min_separation=step_min_separation,
+            states, nearest, per_agent, own, team, progress=verdict.progress, success=verdict.success,
+            task_reward=task_rewards, step_min_separation=step_min_separation, status=status,
         )
-        observations = self._observations(states, distances)
         agents = self.agents
-        rewards = dict(zip(agents, reward.tolist()))
+        rewards = dict(zip(agents, reward))
         terminations = dict.fromkeys(agents, terminated)
         truncations = dict.fromkeys(agents, truncated)
         if terminated or truncated:
             self.agents = []
+            self._live = set()
         if self.render_mode == "human":
             self.render()
         return observations, rewards, terminations, truncations, infos
@@ -244,14 +245,18 @@ class FormationEnv(ParallelEnv):
 
     # ------------------------------------------------------------------ internals
     def _stack_actions(self, actions: dict[str, np.ndarray]) -> np.ndarray:
-        """The actions of the live agents as one (N, k) array in agent order."""
-        if not isinstance(actions, dict) or set(actions) != set(self.agents):
+        """The actions of the live agents as one (N, k) array in agent order (its dtype as given: the codec reads
+        float32 and float64, and converts anything else)."""
+        if not isinstance(actions, dict) or actions.keys() != self._live:
             given = sorted(actions) if isinstance(actions, dict) else type(actions).__name__
             raise ConfigError("actions", given, f"must be a dict with one action for each live agent {self.agents}")
         size = self.action_type.size
-        rows = [actions[agent] for agent in self.agents]
-        if all(np.shape(row) == (size,) for row in rows):
-            return np.array(rows, dtype=np.float64)
+        try:
+            joint = np.array([actions[agent] for agent in self.agents])
+        except ValueError:  # ragged rows
+            joint = None
+        if joint is not None and joint.shape == (len(self.agents), size):
+            return joint
         for agent in self.agents:
             if np.size(actions[agent]) != size:
                 raise ConfigError(f"actions[{agent}]", np.shape(actions[agent]), f"must hold {size} values")
@@ -269,54 +274,70 @@ class FormationEnv(ParallelEnv):
         seen = self.stack.run(self.ticks_per_step)
         return seen, self.stack.run_min_separation_m
 
-    def _observations(self, states: VehicleStates, distances: np.ndarray) -> dict[str, np.ndarray]:
+    def _observations(self, states: VehicleStates) -> tuple[dict[str, np.ndarray], list[float]]:
+        """Each agent's observation, and its nearest-neighbour distance, m."""
         view = self._view
         assert view is not None
         inputs = ObservationInputs(states.packed, view.target_position, view.target_velocity, self.stack.meter.soc, self.task.origin)
-        matrix = self.layout.build(self._own_writer, inputs, distances, view.features)
-        return dict(zip(self.agents, matrix))
+        matrix, nearest = self.writer.build(inputs, view.features)
+        return dict(zip(self.agents, matrix)), nearest
+
+    def _outcomes(self, states: VehicleStates, collisions: list[list[CollisionEvent]], status: list[int]) -> list[Outcome | None]:
+        """Each agent's terminal outcome this step, if any, from its collisions, its firmware ``status`` word
+        (crash flag), the arena (with its margin) and its battery."""
+        depleted = self.stack.meter.depleted.tolist()
+        (x_low, y_low, z_low), (x_high, y_high, z_high) = self._arena_low, self._arena_high
+        outside = [not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high) for row in states.rows]
+        crashed = [bool(word & CRASHED_BIT) for word in status]
+        if not (any(collisions) or any(crashed) or any(outside) or any(depleted)):
+            return [None] * len(status)
+        return [outcome_of(tuple(events), crashed[i], outside[i], depleted[i]) for i, events in enumerate(collisions)]
 
     def _infos(
         self,
         states: VehicleStates,
-        distances: np.ndarray,
+        nearest: list[float],
         collisions: list,
         own: list[Outcome | None],
         team: Outcome | None,
         *,
         progress: float,
         success: bool,
-        task_reward: np.ndarray,
+        task_reward: list[float],
         step_min_separation: float,
+        status: list[int],
     ) -> dict[str, dict[str, Any]]:
         view = self._view
         assert view is not None
-        nearest = np.where(self._diagonal, np.inf, distances).min(axis=1).tolist()
-        offsets = view.target_position - states.position
-        status, rewards = self.stack.status.tolist(), np.asarray(task_reward, dtype=float).tolist()
-        metrics = {name: np.asarray(values, dtype=float).tolist() for name, values in view.metrics.items()}
+        metrics = [
+            (name, values if isinstance(values, list) else np.asarray(values, dtype=float).tolist())
+            for name, values in view.metrics.items()
+        ]
         episode_outcome = None if team is None else team.value
         episode_min_separation = float(self._episode_min_separation)
-        # Per row, what the 1-D np.linalg.norm computes (sqrt of the row's dot product): the same bits.
-        tracking_errors = [math.sqrt(row.dot(row)) for row in offsets]
+        tracking_errors = []  # in the bits of np.linalg.norm(target - position, axis=-1)
+        for (tx, ty, tz), row in zip(view.target_position.tolist(), states.rows):
+            dx, dy, dz = tx - row[0], ty - row[1], tz - row[2]
+            tracking_errors.append(math.sqrt(dx * dx + dy * dy + dz * dz))
         infos = {}
         for i, (agent, info) in enumerate(zip(self.agents, self.stack.meter.infos())):
-            info.update(
-                time_s=self._time_s,
-                collisions=[collision_info(event) for event in collisions[i] if is_collision(event)],
-                on_ground=on_ground(tuple(collisions[i]), i),
-                min_separation_m=step_min_separation,
-                episode_min_separation_m=episode_min_separation,
-                nearest_neighbour_m=nearest[i],
-                tracking_error_m=tracking_errors[i],
-                task_reward=rewards[i],
-                progress=progress,
-                is_success=success,
-                outcome=None if own[i] is None else own[i].value,
-                episode_outcome=episode_outcome,
-                firmware_status=status[i],
-                **{name: values[i] for name, values in metrics.items()},
-            )
+            events = collisions[i]
+            outcome = own[i]
+            info["time_s"] = self._time_s
+            info["collisions"] = [collision_info(event) for event in events if is_collision(event)] if events else []
+            info["on_ground"] = on_ground(tuple(events), i) if events else False
+            info["min_separation_m"] = step_min_separation
+            info["episode_min_separation_m"] = episode_min_separation
+            info["nearest_neighbour_m"] = nearest[i]
+            info["tracking_error_m"] = tracking_errors[i]
+            info["task_reward"] = task_reward[i]
+            info["progress"] = progress
+            info["is_success"] = success
+            info["outcome"] = None if outcome is None else outcome.value
+            info["episode_outcome"] = episode_outcome
+            info["firmware_status"] = status[i]
+            for name, values in metrics:
+                info[name] = values[i]
             infos[agent] = info
         return infos
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
@@ -54,16 +56,20 @@ class SwapTask(FormationTask):
         self.start_jitter_m = float(start_jitter_m)
         self.link_loss = agent_mask("link_loss_agents", link_loss_agents, self.num_agents)
         self.link_loss_time_s = check_positive("link_loss_time_s", link_loss_time_s)
+        self._links_up = np.zeros(self.num_agents, dtype=bool)
+        self.link_loss.setflags(write=False)
+        self._links_up.setflags(write=False)
         self.centre = np.array([self.radius_m, 0.0, self.altitude_m])
         self.origin = np.array([self.radius_m, 0.0, 0.0])
         angles = np.pi + 2.0 * np.pi * np.arange(self.num_agents) / self.num_agents
         ring = self.radius_m * np.column_stack([np.cos(angles), np.sin(angles), np.zeros(self.num_agents)])
         self.starts = self.centre + ring
         self.goals = self.centre - ring
+        self._goal_rows = self.goals.tolist()
         self._goal_velocity = np.zeros_like(self.goals)
         self._approach = Approach()
-        self._initial_distance = np.ones(self.num_agents)
-        self._distance_of: tuple[VehicleStates | None, np.ndarray] = (None, self._initial_distance)
+        self._initial_distance = [1.0] * self.num_agents
+        self._distance_of: tuple[VehicleStates | None, list[float]] = (None, self._initial_distance)
 
     def world_spec(self) -> WorldSpec:
         return WorldSpec()
@@ -79,28 +85,37 @@ class SwapTask(FormationTask):
         positions[:, :2] += jitter
         distance = row_norms(self.goals - positions)
         self._approach.rebase(distance)
-        self._initial_distance = np.maximum(distance, self.acceptance_radius_m)
+        self._initial_distance = np.maximum(distance, self.acceptance_radius_m).tolist()
         return FormationStart(positions=positions, yaws=np.zeros(self.num_agents))
 
     def links_lost(self, time_s: float) -> np.ndarray:
-        return self.link_loss & (time_s >= self.link_loss_time_s - 1e-9)
+        if time_s < self.link_loss_time_s - 1e-9:
+            return self._links_up
+        return self.link_loss
 
-    def _distance(self, states: VehicleStates) -> np.ndarray:
-        """(N,) distances to the goals, m (computed once per states: view and evaluate share them)."""
+    def _distance(self, states: VehicleStates) -> list[float]:
+        """The N distances to the goals, m (computed once per states: view and evaluate share them), in the
+        bits of :func:`row_norms`."""
         if states is not self._distance_of[0]:
-            self._distance_of = (states, row_norms(self.goals - states.position))
+            distance = []
+            for (gx, gy, gz), row in zip(self._goal_rows, states.rows):
+                dx, dy, dz = gx - row[0], gy - row[1], gz - row[2]
+                distance.append(math.sqrt(dx * dx + dy * dy + dz * dz))
+            self._distance_of = (states, distance)
         return self._distance_of[1]
 
     def view(self, time_s: float, states: VehicleStates) -> TaskView:
         distance = self._distance(states)
-        arrived = np.full((self.num_agents, 1), np.count_nonzero(distance < self.acceptance_radius_m) / self.num_agents)
-        return TaskView(self.goals, self._goal_velocity, arrived, {"distance_to_goal_m": distance})
+        arrived = sum(value < self.acceptance_radius_m for value in distance) / self.num_agents
+        return TaskView(self.goals, self._goal_velocity, np.full((self.num_agents, 1), arrived), {"distance_to_goal_m": distance})
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> Verdict:
         distance = self._distance(states)
-        success = bool((distance < self.acceptance_radius_m).all())
-        reward = self._approach.step(distance) + (SUCCESS_BONUS if success else 0.0)
-        progress = float(np.minimum(np.maximum(1.0 - distance / self._initial_distance, 0.0), 1.0).sum()) / self.num_agents
+        success = all(value < self.acceptance_radius_m for value in distance)
+        bonus = SUCCESS_BONUS if success else 0.0
+        reward = [gained + bonus for gained in self._approach.step(distance)]
+        shares = [min(max(1.0 - value / initial, 0.0), 1.0) for value, initial in zip(distance, self._initial_distance)]
+        progress = sum(shares) / self.num_agents
         return Verdict(reward, success, 1.0 if success else progress)
 
     def describe(self) -> dict[str, object]:

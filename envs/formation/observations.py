@@ -25,7 +25,8 @@ Neighbour modes (:class:`NeighbourMode`):
   in agent-index order, whatever their distance: with the own block this is
   the full joint state, seen from agent i.
 
-Every component is clipped into the space's bounds.
+Every component is clipped into the space's bounds. The rows are written in C
+(:class:`FormationWriter`), one call per step for all agents.
 """
 
 from __future__ import annotations
@@ -42,8 +43,11 @@ from formation_gym.envs.single.observations import (
     VELOCITY_LIMIT_M_S,
     ObservationInputs,
     ObservationLayout,
-    ObservationWriter,
+    float64_inputs,
+    obstacle_rows,
 )
+from formation_gym.envs.native import _env_step
+from formation_gym.envs.world.spec import Obstacle
 from formation_gym.errors import ConfigError
 
 #: Values per neighbour slot.
@@ -71,12 +75,6 @@ def row_norms(vectors: np.ndarray) -> np.ndarray:
     """Euclidean norms along the last axis: the bits of ``np.linalg.norm(vectors, axis=-1)``, without its
     Python wrapper (it computes this very sum of squares)."""
     return np.sqrt(np.add.reduce(vectors * vectors, axis=-1))
-
-
-def pairwise_distances(position: np.ndarray) -> np.ndarray:
-    """(N, N) distances between the vehicle centres at ``position`` (N, 3) m; 0 on the diagonal."""
-    gaps = position[None, :, :] - position[:, None, :]
-    return np.sqrt(np.einsum("ijk,ijk->ij", gaps, gaps))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,7 +109,7 @@ class FormationLayout:
         """S, the neighbour slots."""
         return self.neighbours if self.mode is NeighbourMode.RANGE else self.num_agents - 1
 
-    @property
+    @functools.cached_property
     def size(self) -> int:
         return self.own.size + SLOT_SIZE * self.slots + sum(feature.size for feature in self.features)
 
@@ -126,69 +124,53 @@ class FormationLayout:
         high = [own_high, np.tile(slot_high, self.slots)] + [np.full(item.size, item.high) for item in self.features]
         return np.concatenate(low).astype(np.float32), np.concatenate(high).astype(np.float32)
 
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) float32 bounds of the observation vector."""
+        return self._bounds
+
     def box_space(self) -> spaces.Box:
         low, high = self._bounds
         return spaces.Box(low, high, dtype=np.float32)
 
-    @functools.cached_property
-    def _others(self) -> np.ndarray:
-        """(N, N - 1): for each agent the other agents' indices, in index order."""
-        count = self.num_agents
-        return np.array([[j for j in range(count) if j != i] for i in range(count)], dtype=int).reshape(count, count - 1)
-
-    def neighbour_features(self, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray) -> np.ndarray:
-        """(N, 8 S) neighbour slots from positions (N, 3) m, velocities (N, 3) m/s, world ENU, and their distance matrix."""
-        slots = np.empty((len(position), SLOT_SIZE * self.slots))
-        self._fill_neighbours(slots, position, velocity, distances)
-        return slots
-
-    def _fill_neighbours(self, out: np.ndarray, position: np.ndarray, velocity: np.ndarray, distances: np.ndarray) -> None:
-        """Write the (N, 8 S) neighbour slots into ``out``."""
-        count = len(position)
-        rows = self._rows
-        if self.mode is NeighbourMode.JOINT:
-            chosen = self._others
-            gap = distances[rows, chosen]
-        else:
-            masked = np.where(distances <= self.comm_range_m, distances, np.inf)
-            masked.ravel()[:: count + 1] = np.inf  # the diagonal (np.fill_diagonal's checks cost more)
-            chosen = masked.argsort(axis=1, kind="stable")[:, : min(self.slots, count - 1)]
-            gap = masked[rows, chosen]
-        slots = out.reshape(count, self.slots, SLOT_SIZE)
-        slots[:] = self._empty_slot
-        block = slots[:, : chosen.shape[1]]
-        np.subtract(position[chosen], position[:, None, :], out=block[..., 0:3])
-        np.subtract(velocity[chosen], velocity[:, None, :], out=block[..., 3:6])
-        block[..., 6] = gap
-        block[..., 7] = 1.0
-        if self.mode is NeighbourMode.RANGE and not np.isfinite(gap).all():
-            block[~np.isfinite(gap)] = self._empty_slot
-
-    @functools.cached_property
-    def _rows(self) -> np.ndarray:
-        return np.arange(self.num_agents)[:, None]
-
-    @functools.cached_property
-    def _empty_slot(self) -> np.ndarray:
-        """An unused neighbour slot: no offset, no velocity, the range as distance, not present."""
-        return np.array([0.0] * 6 + [self.comm_range_m, 0.0])
-
-    def build(self, own: ObservationWriter, inputs: ObservationInputs, distances: np.ndarray, features: np.ndarray) -> np.ndarray:
-        """(N, size) float32 observations: the own blocks written by ``own`` (a writer of :attr:`own`'s layout)
-        from ``inputs``, the neighbour slots from the states and their (N, N) ``distances``, and the task
-        ``features`` (N, F); written into one array and clipped once."""
-        packed_states = inputs.packed_states
-        matrix = np.empty((len(packed_states), self.size))
-        own_size, slots = self.own.size, SLOT_SIZE * self.slots
-        own.fill(matrix[:, :own_size], inputs)
-        self._fill_neighbours(matrix[:, own_size : own_size + slots], packed_states[:, 0:3], packed_states[:, 3:6], distances)
-        matrix[:, own_size + slots :] = features
-        low, high = self._bounds
-        return clip_to_float32(matrix, low, high)
+    def writer(self, obstacles: tuple[Obstacle, ...]) -> FormationWriter:
+        """The writer of this layout's observations in a world with ``obstacles``."""
+        return FormationWriter(self, obstacles)
 
 
-def clip_to_float32(values: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """``values`` (float64, clipped in place into [low, high]) as float32."""
-    # The ufuncs themselves: np.clip's Python dispatch costs more than clipping a few dozen values.
-    np.maximum(values, low, out=values)
-    return np.minimum(values, high, out=values).astype(np.float32)
+class FormationWriter:
+    """Builds the formation observations of a layout in one world (its obstacles fixed), in C
+    (``envs/native/fg_env_observations.c``): for each agent its single-UAV block, its neighbour slots from the
+    centre distances (module table), the task features, clipped into the bounds; and, from the same distances,
+    each agent's nearest-neighbour distance.
+
+    Args:
+        layout: The layout.
+        obstacles: The world's obstacles.
+    """
+
+    def __init__(self, layout: FormationLayout, obstacles: tuple[Obstacle, ...]) -> None:
+        self.layout = layout
+        self.obstacles = tuple(obstacles)
+        own = layout.own
+        low, high = layout.bounds()
+        self._feature_count = sum(feature.size for feature in layout.features)
+        self._native = _env_step.FormationWriter(
+            own.nearest_obstacles, own.obstacle_radius_m, obstacle_rows(self.obstacles), len(self.obstacles),
+            layout.num_agents, layout.slots, layout.mode is NeighbourMode.JOINT, float(layout.comm_range_m),
+            self._feature_count, low.astype(np.float64), high.astype(np.float64),
+        )
+
+    def build(self, inputs: ObservationInputs, features: np.ndarray) -> tuple[np.ndarray, list[float]]:
+        """The (N, size) float32 observations from ``inputs`` and the task ``features`` (N, F), and each agent's
+        distance to its nearest neighbour, m (centre to centre)."""
+        count = self.layout.num_agents
+        out = np.empty((count, self.layout.size), dtype=np.float32)
+        nearest = np.empty(count)
+        features = features if self._feature_count else None
+        try:
+            self._native.write(out, *inputs, features, nearest)
+        except TypeError:  # an input in another dtype or layout: convert it and retry
+            if features is not None:
+                features = np.ascontiguousarray(features, dtype=np.float64)
+            self._native.write(out, *float64_inputs(inputs), features, nearest)
+        return out, nearest.tolist()

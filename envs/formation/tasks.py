@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -68,34 +70,32 @@ class FormationStart:
     yaws: np.ndarray
 
 
-@dataclasses.dataclass(frozen=True)
-class TaskView:
-    """What the task shows the agents now.
+class TaskView(NamedTuple):
+    """What the task shows the agents now (a tuple: one is made every step).
 
     Attributes:
         target_position: (N, 3) each agent's target, world ENU, m.
         target_velocity: (N, 3) its reference velocity, world ENU, m/s.
         features: (N, F) task features (blocks of :attr:`FormationTask.features`).
-        metrics: Per-agent ``info`` entries, name -> (N,) floats.
+        metrics: Per-agent ``info`` entries, name -> N floats (an array or a list).
     """
 
     target_position: np.ndarray
     target_velocity: np.ndarray
     features: np.ndarray
-    metrics: dict[str, np.ndarray]
+    metrics: dict[str, np.ndarray | list[float]]
 
 
-@dataclasses.dataclass(frozen=True)
-class Verdict:
-    """The task's verdict on one agent step.
+class Verdict(NamedTuple):
+    """The task's verdict on one agent step (a tuple: one is made every step).
 
     Attributes:
-        reward: (N,) task reward of each agent (before the team mix and penalties).
+        reward: N task rewards, one per agent (before the team mix and penalties; an array or a list).
         success: The team completed the task (terminates the episode).
         progress: Fraction of the task done, in [0, 1].
     """
 
-    reward: np.ndarray
+    reward: np.ndarray | list[float]
     success: bool
     progress: float
 
@@ -104,17 +104,22 @@ class Approach:
     """Per-agent progress toward targets: how much each distance shrank since the last call, m."""
 
     def __init__(self) -> None:
-        self._last = np.zeros(0)
+        self._last: list[float] = []
 
-    def rebase(self, distance: np.ndarray) -> None:
+    def rebase(self, distance: np.ndarray | Sequence[float]) -> None:
         """Measure from ``distance`` (N,) m on (after a reset or a change of target)."""
-        self._last = np.array(distance, dtype=float)
+        self._last = _floats(distance)
 
-    def step(self, distance: np.ndarray) -> np.ndarray:
-        """(N,) decrease of the distance since the last call, m (negative when moving away)."""
-        gained = self._last - distance
-        self._last = np.array(distance, dtype=float)
+    def step(self, distance: np.ndarray | Sequence[float]) -> list[float]:
+        """The N decreases of the distance since the last call, m (negative when moving away)."""
+        current = _floats(distance)
+        gained = [last - now for last, now in zip(self._last, current)]
+        self._last = current
         return gained
+
+
+def _floats(values: np.ndarray | Sequence[float]) -> list[float]:
+    return values.tolist() if isinstance(values, np.ndarray) else [float(value) for value in values]
 
 
 class FormationTask(abc.ABC):

@@ -15,20 +15,17 @@ import gymnasium as gym
 import numpy as np
 
 from formation_gym.envs.flight import build_stack, ticks_per_agent_step
-from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome, collision_info, is_collision, on_ground, outcome_of
+from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome, collision_info, is_collision, on_ground, outcome_of
 from formation_gym.envs.rendering import camera_frame
 from formation_gym.envs.single.actions import ActionCodec, ActionType
 from formation_gym.envs.single.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.single.tasks.base import Target, Task
 from formation_gym.envs.world import Backend, CollisionEvent, WindSpec
 from formation_gym.errors import ConfigError
-from formation_gym.firmware import ArmRequest, Status
+from formation_gym.firmware import ArmRequest
 
 #: Default agent rate, Hz (the thesis updated its reference every 40 ms).
 DEFAULT_AGENT_HZ = 25
-
-#: The firmware's crash flag as a plain int (an IntFlag's ``&`` runs in Python).
-CRASHED_BIT = int(Status.CRASHED)
 
 #: The ``live`` mask of a vehicle whose radio link is down.
 NO_LINK = np.zeros(1, dtype=bool)

@@ -163,13 +163,13 @@ class ObservationWriter:
     def build(self, inputs: ObservationInputs) -> np.ndarray:
         """(N, size) float32 observations of N vehicles (see the module table), clipped into the bounds."""
         out = np.empty((len(inputs.packed_states), self.layout.size), dtype=np.float32)
-        self.fill(out, inputs)
-        return out
-
-    def fill(self, out: np.ndarray, inputs: ObservationInputs) -> None:
-        """Write the observations into ``out``: clipped if it is (N, size) float32; unclipped if float64 rows
-        (N, >= size) (for layouts that hold this one as their first block)."""
         try:
             self._native.write(out, *inputs)
         except TypeError:  # an input in another dtype or layout: convert it and retry
-            self._native.write(out, *(np.ascontiguousarray(value, dtype=np.float64) for value in inputs))
+            self._native.write(out, *float64_inputs(inputs))
+        return out
+
+
+def float64_inputs(inputs: ObservationInputs) -> ObservationInputs:
+    """``inputs`` as C-contiguous float64 arrays (what the C writers read)."""
+    return ObservationInputs(*(np.ascontiguousarray(value, dtype=np.float64) for value in inputs))

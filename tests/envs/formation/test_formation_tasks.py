@@ -39,7 +39,7 @@ def test_swap_rewards_approach_and_succeeds_when_all_arrive():
     assert not verdict.success
     arrived = task.evaluate(2.0, _states(task.goals + 0.1), ())
     assert arrived.success and arrived.progress == 1.0
-    assert np.all(arrived.reward > 10.0)  # the success bonus
+    assert np.all(np.asarray(arrived.reward) > 10.0)  # the success bonus
 
 
 def test_swap_jitter_draws_from_the_seed():

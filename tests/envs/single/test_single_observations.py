@@ -44,18 +44,14 @@ def test_the_layout_of_the_module_table():
     assert parts["soc"][0] == pytest.approx(0.75)
 
 
-def test_clipped_float32_rows_and_unclipped_float64_blocks():
+def test_rows_are_clipped_into_the_space_per_vehicle():
     packed = state_rows([[0.0, 0.0, 1.0], [2000.0, 0.0, 1.0]], rates=[[80.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
     inputs = inputs_for(packed, target=[[0.0, 0.0, 2.0], [1.0, 1.0, 1.0]], soc=np.array([0.5, 0.25]))
-    writer = LAYOUT.writer(())
-    clipped = writer.build(inputs)
+    clipped = LAYOUT.writer(()).build(inputs)
     assert LAYOUT.box_space().contains(clipped[0]) and LAYOUT.box_space().contains(clipped[1])
     assert clipped[0, 10] == 50.0 and clipped[1, 0] == 1000.0
-    wide = np.full((2, LAYOUT.size + 5), -7.0)
-    writer.fill(wide[:, : LAYOUT.size], inputs)  # a strided block of a wider float64 matrix
-    assert wide[0, 10] == 80.0 and wide[1, 0] == 2000.0 and wide[1, 13] == -1999.0
-    assert (wide[:, LAYOUT.size :] == -7.0).all()
-    assert wide[:, -6].tolist() == [0.5, 0.25]
+    assert clipped[1, 13:16].tolist() == [-1000.0, 1.0, 0.0]  # each vehicle its own target
+    assert clipped[:, -1].tolist() == [0.5, 0.25]
 
 
 def reference_features(position, obstacles, radius=5.0, count=3):

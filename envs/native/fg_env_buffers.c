@@ -1,0 +1,59 @@
+/* Buffer-protocol helpers of the _env_step module (see fg_env_step.h). */
+#include "fg_env_step.h"
+
+#include <string.h>
+
+int fg_is_float64(const Py_buffer *view) {
+    return view->itemsize == 8 && view->format != NULL && strcmp(view->format, "d") == 0;
+}
+
+int fg_is_float32(const Py_buffer *view) {
+    return view->itemsize == 4 && view->format != NULL && strcmp(view->format, "f") == 0;
+}
+
+double *fg_copy_doubles(PyObject *object, Py_ssize_t count, const char *name) {
+    Py_buffer view;
+    if (PyObject_GetBuffer(object, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) {
+        return NULL;
+    }
+    double *copy = NULL;
+    if (!fg_is_float64(&view) || view.len != 8 * count) {
+        PyErr_Format(PyExc_ValueError, "%s must be a C-contiguous float64 array of %zd values", name, count);
+    } else if ((copy = PyMem_Malloc(count > 0 ? 8 * count : 1)) == NULL) {
+        PyErr_NoMemory();
+    } else {
+        memcpy(copy, view.buf, 8 * count);
+    }
+    PyBuffer_Release(&view);
+    return copy;
+}
+
+int fg_get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_buffer *view) {
+    if (PyObject_GetBuffer(object, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) {
+        return -1;
+    }
+    if (!fg_is_float64(view) || view->len != 8 * count) {
+        PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous float64 array of %zd values", name, count);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+int fg_get_rows_or_one(PyObject *object, Py_ssize_t rows, Py_ssize_t width, const char *name, Py_buffer *view,
+                       Py_ssize_t *row_stride) {
+    if (PyObject_GetBuffer(object, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) {
+        return -1;
+    }
+    if (fg_is_float64(view) && view->len == 8 * rows * width) {
+        *row_stride = width;
+        return 0;
+    }
+    if (fg_is_float64(view) && view->len == 8 * width) {
+        *row_stride = 0;
+        return 0;
+    }
+    PyErr_Format(PyExc_TypeError, "%s must be a C-contiguous float64 array of %zd or %zd values", name, width, rows * width);
+    PyBuffer_Release(view);
+    return -1;
+}

@@ -1,0 +1,29 @@
+/* The _env_step module: the envs' per-step arithmetic in C (see fg_env_step.h). */
+#include "fg_env_step.h"
+
+static int add_type(PyObject *module, PyType_Spec *spec, const char *name) {
+    PyObject *type = PyType_FromSpec(spec);
+    if (type == NULL) return -1;
+    if (PyModule_AddObject(module, name, type)) {
+        Py_DECREF(type);
+        return -1;
+    }
+    return 0;
+}
+
+static int module_exec(PyObject *module) {
+    return add_type(module, &fg_action_writer_spec, "ActionWriter")
+           || add_type(module, &fg_observation_writer_spec, "ObservationWriter")
+           || add_type(module, &fg_formation_writer_spec, "FormationWriter");
+}
+
+static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, (void *)module_exec}, {0, NULL}};
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, "_env_step", "The envs' per-step arithmetic in C: actions into packets, states into observations.",
+    0, NULL, module_slots, NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC PyInit__env_step(void) {
+    return PyModuleDef_Init(&module_def);
+}

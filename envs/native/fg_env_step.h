@@ -1,0 +1,43 @@
+/* The envs' per-step arithmetic in C, one CPython extension module (_env_step) in three parts:
+ *
+ *   fg_env_actions.c       ActionWriter: normalised actions checked and written into firmware uplink packets;
+ *   fg_env_observations.c  ObservationWriter and FormationWriter: packed vehicle states into float32
+ *                          observation rows (single-UAV layout; formation layout with neighbour slots);
+ *   fg_env_buffers.c       the buffer-protocol helpers both use.
+ *
+ * Each type's methods take NumPy arrays through the buffer protocol, so an env step crosses into C once
+ * for its commands and once for its observations instead of running a few dozen NumPy calls on vectors
+ * of 4 to 100 values. The Python side (envs/single/actions.py, envs/single/observations.py,
+ * envs/formation/observations.py) builds the plans these types follow. The arithmetic is spelled out in
+ * the order of the NumPy expressions it replaced, so it gives the same bits; where NumPy sums through
+ * BLAS (the thrust-and-moments mixer) the last bit may differ.
+ *
+ * Units and frames are those of the Python modules: SI, world ENU, body FLU.
+ */
+#ifndef FG_ENV_STEP_H
+#define FG_ENV_STEP_H
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+extern PyType_Spec fg_action_writer_spec;
+extern PyType_Spec fg_observation_writer_spec;
+extern PyType_Spec fg_formation_writer_spec;
+
+/* A copy of exactly `count` doubles from a C-contiguous float64 buffer in fresh PyMem memory (NULL and a
+ * ValueError naming `name` otherwise). */
+double *fg_copy_doubles(PyObject *object, Py_ssize_t count, const char *name);
+
+/* Whether a held buffer holds float64 ("d") or float32 ("f") items. */
+int fg_is_float64(const Py_buffer *view);
+int fg_is_float32(const Py_buffer *view);
+
+/* A read-only C-contiguous float64 buffer of exactly `count` doubles (-1 and a TypeError otherwise). */
+int fg_get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_buffer *view);
+
+/* A read-only C-contiguous float64 buffer of `rows` rows of `width` doubles (*row_stride = width), or of one
+ * such row shared by every row (*row_stride = 0); -1 and a TypeError otherwise. */
+int fg_get_rows_or_one(PyObject *object, Py_ssize_t rows, Py_ssize_t width, const char *name, Py_buffer *view,
+                       Py_ssize_t *row_stride);
+
+#endif
