@@ -33,6 +33,10 @@ from formation_gym.vehicles import GRAVITY, VehicleParams
 
 VEHICLE_STATE_DTYPE = abi.numpy_dtype(abi.VehicleState)
 COMMAND_DTYPE = abi.numpy_dtype(abi.Command)
+
+#: ``vehicles`` meaning all of them; and one sequence step (uint32: it wraps at 2**32).
+EVERY_VEHICLE = slice(None)
+SEQUENCE_STEP = np.uint32(1)
 OUTPUT_DTYPE = abi.numpy_dtype(abi.Output)
 
 
@@ -210,7 +214,11 @@ class FlightController:
         Use after writing :attr:`commands` fields directly (the fast path for planners).
         Not calling it simulates a silent uplink (the failsafe counts from the last fresh packet).
         """
-        self._command_fields["sequence"][vehicles] += np.uint32(1)  # uint32 arithmetic wraps at 2**32
+        sequence = self._command_fields["sequence"]
+        if isinstance(vehicles, slice) and vehicles == EVERY_VEHICLE:
+            np.add(sequence, SEQUENCE_STEP, out=sequence)  # the ufunc alone: indexing costs more than the add
+        else:
+            sequence[vehicles] += SEQUENCE_STEP  # uint32 arithmetic wraps at 2**32
 
     def step(
         self, position: np.ndarray, velocity: np.ndarray, quaternion: np.ndarray, body_rates: np.ndarray

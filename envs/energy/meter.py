@@ -179,12 +179,13 @@ class EnergyMeter:
 
     def infos(self) -> list[dict[str, float | bool]]:
         """:meth:`info` for every vehicle, in order."""
-        return [dict(zip(INFO_KEYS, values)) for values in zip(*(column.tolist() for column in self._info_columns()))]
-
-    def _info_columns(self) -> tuple[np.ndarray, ...]:
-        """(N,) arrays in :data:`INFO_KEYS` order."""
         battery = self.battery
-        return (self._power, self._energy_j / SECONDS_PER_HOUR, battery.soc, battery.voltage, battery.current, battery.depleted)
+        energy_wh = [joules / SECONDS_PER_HOUR for joules in self._energy_j.tolist()]
+        columns = zip(
+            self._power.tolist(), energy_wh, battery.soc.tolist(), battery.voltage.tolist(), battery.current.tolist(),
+            battery.depleted.tolist(),
+        )
+        return [dict(zip(INFO_KEYS, values)) for values in columns]
 
     def describe(self) -> dict[str, Any]:
         """The energy recipe for a result file: model id/version/params, battery params and dt."""

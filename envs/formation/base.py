@@ -40,7 +40,7 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from formation_gym.envs.flight import build_stack, ticks_per_agent_step
-from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode
+from formation_gym.envs.formation.observations import FormationLayout, FormationObservations, NeighbourMode
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
 from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome, collision_info, is_collision, on_ground, outcome_of
 from formation_gym.envs.rendering import aim_gui_camera, camera_frame, framing
@@ -173,17 +173,17 @@ class FormationEnv(ParallelEnv):
         self._episode_min_separation = self.stack.world.min_separation_m
         self._view = self.task.view(0.0, states)
         count = len(self.agents)
-        observations, nearest = self._observations(states)
+        observed = self._observations(states)
         infos = self._infos(
-            states, nearest, [()] * count, [None] * count, None, progress=0.0, success=False,
+            observed, [()] * count, [None] * count, None, progress=0.0, success=False,
             task_reward=[0.0] * count, step_min_separation=self._episode_min_separation, status=self.stack.status.tolist(),
         )
-        return observations, infos
+        return dict(zip(self.agents, observed.matrix)), infos
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
             raise gym.error.ResetNeeded("call reset() before step() (the episode has ended)")
-        self._deliver(self._stack_actions(actions), self.task.links_lost(self._time_s))
+        self._deliver(actions, self.task.links_lost(self._time_s))
         collisions, step_min_separation = self._fly()
         self._time_s += self.ticks_per_step * self.stack.dt
         states = self.stack.states
@@ -206,12 +206,13 @@ class FormationEnv(ParallelEnv):
         keep, shared, penalty = 1.0 - self.team_weight, self.team_weight * (sum(task_rewards) / count), self.collision_penalty
         reward = [keep * value + shared - penalty * (outcome in PENALISED) for value, outcome in zip(task_rewards, own)]
         self._episode_min_separation = min(self._episode_min_separation, step_min_separation)
-        observations, nearest = self._observations(states)
+        observed = self._observations(states)
         infos = self._infos(
-            states, nearest, per_agent, own, team, progress=verdict.progress, success=verdict.success,
+            observed, per_agent, own, team, progress=verdict.progress, success=verdict.success,
             task_reward=task_rewards, step_min_separation=step_min_separation, status=status,
         )
         agents = self.agents
+        observations = dict(zip(agents, observed.matrix))
         rewards = dict(zip(agents, reward))
         terminations = dict.fromkeys(agents, terminated)
         truncations = dict.fromkeys(agents, truncated)
@@ -244,29 +245,35 @@ class FormationEnv(ParallelEnv):
         self.stack.close()
 
     # ------------------------------------------------------------------ internals
-    def _stack_actions(self, actions: dict[str, np.ndarray]) -> np.ndarray:
-        """The actions of the live agents as one (N, k) array in agent order (its dtype as given: the codec reads
-        float32 and float64, and converts anything else)."""
+    def _action_rows(self, actions: dict[str, np.ndarray]) -> list[np.ndarray]:
+        """The actions of the live agents in agent order.
+
+        Raises:
+            ConfigError: ``actions`` is not a dict with exactly the live agents as keys.
+        """
         if not isinstance(actions, dict) or actions.keys() != self._live:
             given = sorted(actions) if isinstance(actions, dict) else type(actions).__name__
             raise ConfigError("actions", given, f"must be a dict with one action for each live agent {self.agents}")
-        size = self.action_type.size
-        try:
-            joint = np.array([actions[agent] for agent in self.agents])
-        except ValueError:  # ragged rows
-            joint = None
-        if joint is not None and joint.shape == (len(self.agents), size):
-            return joint
-        for agent in self.agents:
-            if np.size(actions[agent]) != size:
-                raise ConfigError(f"actions[{agent}]", np.shape(actions[agent]), f"must hold {size} values")
-        return np.stack([np.asarray(actions[agent], dtype=np.float64).reshape(size) for agent in self.agents])
+        return [actions[agent] for agent in self.agents]
 
-    def _deliver(self, joint: np.ndarray, lost: np.ndarray) -> None:
-        """Check the (N, k) actions and write them as commands; agents whose uplink is down (``lost``, (N,)
-        bool) receive no packet."""
+    def _deliver(self, actions: dict[str, np.ndarray], lost: np.ndarray) -> None:
+        """Check the agents' actions and write them as commands; agents whose uplink is down (``lost``, (N,)
+        bool) receive no packet.
+
+        Raises:
+            ConfigError: A misshapen or out-of-range action (the misshapen one is named), or not one per agent.
+            NonFiniteInputError: A NaN or infinite component.
+        """
+        rows = self._action_rows(actions)
         live = ~lost if lost.any() else None
-        self.codec.command(joint, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP, live)
+        try:
+            self.codec.command(rows, ArmRequest.ARM if self._arm_pending else ArmRequest.KEEP, live)
+        except ConfigError:
+            size = self.action_type.size
+            for agent, row in zip(self.agents, rows):
+                if np.size(row) != size:
+                    raise ConfigError(f"actions[{agent}]", np.shape(row), f"must hold {size} values") from None
+            raise
         self._arm_pending = False
 
     def _fly(self) -> tuple[tuple[CollisionEvent, ...], float]:
@@ -274,13 +281,12 @@ class FormationEnv(ParallelEnv):
         seen = self.stack.run(self.ticks_per_step)
         return seen, self.stack.run_min_separation_m
 
-    def _observations(self, states: VehicleStates) -> tuple[dict[str, np.ndarray], list[float]]:
-        """Each agent's observation, and its nearest-neighbour distance, m."""
+    def _observations(self, states: VehicleStates) -> FormationObservations:
+        """The agents' observations, with their nearest-neighbour and target distances."""
         view = self._view
         assert view is not None
         inputs = ObservationInputs(states.packed, view.target_position, view.target_velocity, self.stack.meter.soc, self.task.origin)
-        matrix, nearest = self.writer.build(inputs, view.features)
-        return dict(zip(self.agents, matrix)), nearest
+        return self.writer.build(inputs, view.features)
 
     def _outcomes(self, states: VehicleStates, collisions: list[list[CollisionEvent]], status: list[int]) -> list[Outcome | None]:
         """Each agent's terminal outcome this step, if any, from its collisions, its firmware ``status`` word
@@ -295,8 +301,7 @@ class FormationEnv(ParallelEnv):
 
     def _infos(
         self,
-        states: VehicleStates,
-        nearest: list[float],
+        observed: FormationObservations,
         collisions: list,
         own: list[Outcome | None],
         team: Outcome | None,
@@ -315,10 +320,7 @@ class FormationEnv(ParallelEnv):
         ]
         episode_outcome = None if team is None else team.value
         episode_min_separation = float(self._episode_min_separation)
-        tracking_errors = []  # in the bits of np.linalg.norm(target - position, axis=-1)
-        for (tx, ty, tz), row in zip(view.target_position.tolist(), states.rows):
-            dx, dy, dz = tx - row[0], ty - row[1], tz - row[2]
-            tracking_errors.append(math.sqrt(dx * dx + dy * dy + dz * dz))
+        nearest, tracking_errors = observed.nearest_neighbour_m, observed.tracking_error_m
         infos = {}
         for i, (agent, info) in enumerate(zip(self.agents, self.stack.meter.infos())):
             events = collisions[i]

@@ -106,8 +106,9 @@ class SwapTask(FormationTask):
 
     def view(self, time_s: float, states: VehicleStates) -> TaskView:
         distance = self._distance(states)
-        arrived = sum(value < self.acceptance_radius_m for value in distance) / self.num_agents
-        return TaskView(self.goals, self._goal_velocity, np.full((self.num_agents, 1), arrived), {"distance_to_goal_m": distance})
+        features = np.empty((self.num_agents, 1))
+        features.fill(sum(value < self.acceptance_radius_m for value in distance) / self.num_agents)  # arrived fraction
+        return TaskView(self.goals, self._goal_velocity, features, {"distance_to_goal_m": distance})
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> Verdict:
         distance = self._distance(states)

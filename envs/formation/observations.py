@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
+from typing import NamedTuple
 
 import numpy as np
 from gymnasium import spaces
@@ -140,8 +141,8 @@ class FormationLayout:
 class FormationWriter:
     """Builds the formation observations of a layout in one world (its obstacles fixed), in C
     (``envs/native/fg_env_observations.c``): for each agent its single-UAV block, its neighbour slots from the
-    centre distances (module table), the task features, clipped into the bounds; and, from the same distances,
-    each agent's nearest-neighbour distance.
+    centre distances (module table), the task features, clipped into the bounds; and, measured on the way, each
+    agent's nearest-neighbour distance and its distance to its target (in the bits of ``np.linalg.norm(axis=-1)``).
 
     Args:
         layout: The layout.
@@ -160,17 +161,31 @@ class FormationWriter:
             self._feature_count, low.astype(np.float64), high.astype(np.float64),
         )
 
-    def build(self, inputs: ObservationInputs, features: np.ndarray) -> tuple[np.ndarray, list[float]]:
-        """The (N, size) float32 observations from ``inputs`` and the task ``features`` (N, F), and each agent's
-        distance to its nearest neighbour, m (centre to centre)."""
+    def build(self, inputs: ObservationInputs, features: np.ndarray) -> FormationObservations:
+        """The observations from ``inputs`` and the task ``features`` (N, F), and the distances measured on the way."""
         count = self.layout.num_agents
         out = np.empty((count, self.layout.size), dtype=np.float32)
-        nearest = np.empty(count)
+        distances = np.empty((2, count))
         features = features if self._feature_count else None
         try:
-            self._native.write(out, *inputs, features, nearest)
+            self._native.write(out, *inputs, features, distances)
         except TypeError:  # an input in another dtype or layout: convert it and retry
             if features is not None:
                 features = np.ascontiguousarray(features, dtype=np.float64)
-            self._native.write(out, *float64_inputs(inputs), features, nearest)
-        return out, nearest.tolist()
+            self._native.write(out, *float64_inputs(inputs), features, distances)
+        nearest, tracking = distances.tolist()
+        return FormationObservations(out, nearest, tracking)
+
+
+class FormationObservations(NamedTuple):
+    """What :meth:`FormationWriter.build` returns.
+
+    Attributes:
+        matrix: (N, size) float32 observations, agent by agent.
+        nearest_neighbour_m: Each agent's distance to its nearest neighbour (centre to centre), m.
+        tracking_error_m: Each agent's distance to its target, m.
+    """
+
+    matrix: np.ndarray
+    nearest_neighbour_m: list[float]
+    tracking_error_m: list[float]

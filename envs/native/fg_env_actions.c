@@ -31,6 +31,7 @@ typedef struct {
     Py_buffer packets; /* the controller's command array, writable */
     Py_ssize_t count, record_size, action_size, field_count;
     Field *fields;
+    double *staged;         /* the action being written, count x action_size doubles */
     int mix;                /* the first four fields are (thrust, moments), mixed into rotor speeds */
     double wrench_inverse[16], thrust_coefficient;
     Py_ssize_t mode_offset, arm_offset, sequence_offset;
@@ -79,7 +80,8 @@ static int ActionWriter_init(ActionWriter *self, PyObject *args, PyObject *kwarg
         return -1;
     }
     self->fields = PyMem_Malloc(sizeof(Field) * field_count);
-    int bad = self->fields == NULL;
+    self->staged = PyMem_Malloc(sizeof(double) * count * action_size);
+    int bad = self->fields == NULL || self->staged == NULL;
     for (Py_ssize_t j = 0; !bad && j < field_count; ++j) {
         Field *field = &self->fields[j];
         field->source = (Py_ssize_t)rows[4 * j];
@@ -92,7 +94,7 @@ static int ActionWriter_init(ActionWriter *self, PyObject *args, PyObject *kwarg
     PyMem_Free(rows);
     PyMem_Free(places);
     if (bad) {
-        if (self->fields == NULL) return PyErr_NoMemory(), -1;
+        if (self->fields == NULL || self->staged == NULL) return PyErr_NoMemory(), -1;
         PyErr_SetString(PyExc_ValueError, "a field's source or offset lies outside the action or the packet");
         return -1;
     }
@@ -123,20 +125,55 @@ static int ActionWriter_init(ActionWriter *self, PyObject *args, PyObject *kwarg
     return 0;
 }
 
-/* Component `index` of the action as a double (float32 or float64 storage). */
-static inline double component(const Py_buffer *action, Py_ssize_t index) {
-    return action->itemsize == 4 ? (double)((const float *)action->buf)[index] : ((const double *)action->buf)[index];
+/* Copy one buffer of `count` float32 or float64 values into self->staged from `offset` on. */
+static long stage_buffer(ActionWriter *self, PyObject *object, Py_ssize_t offset, Py_ssize_t count) {
+    Py_buffer view;
+    if (PyObject_GetBuffer(object, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) {
+        PyErr_Clear();
+        return ACTION_UNSUPPORTED_BUFFER;
+    }
+    long status = ACTION_OK;
+    double *staged = self->staged + offset;
+    if (!fg_is_float32(&view) && !fg_is_float64(&view)) {
+        status = ACTION_UNSUPPORTED_BUFFER;
+    } else if (view.len / view.itemsize != count) {
+        status = ACTION_WRONG_SIZE;
+    } else if (view.itemsize == 4) {
+        for (Py_ssize_t j = 0; j < count; ++j) staged[j] = (double)((const float *)view.buf)[j];
+    } else {
+        memcpy(staged, view.buf, sizeof(double) * count);
+    }
+    PyBuffer_Release(&view);
+    return status;
+}
+
+/* The action into self->staged: one buffer of count x action_size values, or a list or tuple of count rows of
+ * action_size values each (read as rows when its first item exports a buffer; other sequences are for the
+ * caller to convert). */
+static long stage(ActionWriter *self, PyObject *action) {
+    if (PyList_Check(action) || PyTuple_Check(action)) {
+        Py_ssize_t rows = PySequence_Fast_GET_SIZE(action);
+        PyObject **items = PySequence_Fast_ITEMS(action);
+        if (rows == self->count && PyObject_CheckBuffer(items[0])) {
+            long status = ACTION_OK;
+            for (Py_ssize_t i = 0; status == ACTION_OK && i < rows; ++i) {
+                status = stage_buffer(self, items[i], i * self->action_size, self->action_size);
+            }
+            return status;
+        }
+    }
+    return stage_buffer(self, action, 0, self->count * self->action_size);
 }
 
 /* The packet fields of one vehicle from its action row (already checked, clipped into [-1, 1] here). */
-static void write_packet(const ActionWriter *self, const Py_buffer *action, Py_ssize_t vehicle, int32_t arm) {
+static void write_packet(const ActionWriter *self, Py_ssize_t vehicle, int32_t arm) {
     char *packet = (char *)self->packets.buf + vehicle * self->record_size;
     double wrench[4]; /* the mixed plan's (thrust N, moments N m) */
     for (Py_ssize_t j = 0; j < self->field_count; ++j) {
         const Field *field = &self->fields[j];
         double a = 0.0;
         if (field->source >= 0) {
-            a = component(action, vehicle * self->action_size + field->source);
+            a = self->staged[vehicle * self->action_size + field->source];
             a = a < -1.0 ? -1.0 : (a > 1.0 ? 1.0 : a);
         }
         double value = field->centre + a * (a >= 0.0 ? field->high_slope : field->low_slope);
@@ -160,9 +197,9 @@ static void write_packet(const ActionWriter *self, const Py_buffer *action, Py_s
     memcpy(packet + self->sequence_offset, &sequence, 4);
 }
 
-/* write(action, arm, live) -> status: check the (count, action_size) float32 or float64 action, then write
- * one fresh packet per vehicle whose `live` byte is non-zero (live None: every vehicle). Nothing is written
- * unless the whole action passes. */
+/* write(action, arm, live) -> status: check the action (float32 or float64: one buffer of count x action_size
+ * values, or a list of count rows), then write one fresh packet per vehicle whose `live` byte is non-zero (live
+ * None: every vehicle). Nothing is written unless the whole action passes. */
 static PyObject *ActionWriter_write(ActionWriter *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 3) {
         PyErr_SetString(PyExc_TypeError, "write(action, arm, live)");
@@ -170,24 +207,13 @@ static PyObject *ActionWriter_write(ActionWriter *self, PyObject *const *args, P
     }
     int32_t arm = (int32_t)PyLong_AsLong(args[1]);
     if (PyErr_Occurred()) return NULL;
-    Py_buffer action;
-    if (PyObject_GetBuffer(args[0], &action, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) {
-        PyErr_Clear();
-        return PyLong_FromLong(ACTION_UNSUPPORTED_BUFFER);
-    }
-    int float32 = fg_is_float32(&action), float64 = fg_is_float64(&action);
-    long status = ACTION_OK;
+    long status = stage(self, args[0]);
     Py_ssize_t total = self->count * self->action_size;
-    if (!float32 && !float64) {
-        status = ACTION_UNSUPPORTED_BUFFER;
-    } else if (action.len / action.itemsize != total) {
-        status = ACTION_WRONG_SIZE;
+    for (Py_ssize_t i = 0; status == ACTION_OK && i < total; ++i) {
+        if (!isfinite(self->staged[i])) status = ACTION_NON_FINITE;
     }
     for (Py_ssize_t i = 0; status == ACTION_OK && i < total; ++i) {
-        if (!isfinite(component(&action, i))) status = ACTION_NON_FINITE;
-    }
-    for (Py_ssize_t i = 0; status == ACTION_OK && i < total; ++i) {
-        if (fabs(component(&action, i)) > 1.0 + ACTION_TOLERANCE) status = ACTION_OUT_OF_RANGE;
+        if (fabs(self->staged[i]) > 1.0 + ACTION_TOLERANCE) status = ACTION_OUT_OF_RANGE;
     }
     const unsigned char *live = NULL;
     Py_buffer live_view = {0};
@@ -195,23 +221,22 @@ static PyObject *ActionWriter_write(ActionWriter *self, PyObject *const *args, P
         if (PyObject_GetBuffer(args[2], &live_view, PyBUF_C_CONTIGUOUS) || live_view.len != self->count) {
             if (live_view.obj != NULL) PyBuffer_Release(&live_view);
             else PyErr_Clear();
-            PyBuffer_Release(&action);
             PyErr_Format(PyExc_TypeError, "live must be None or %zd bytes (a bool array)", self->count);
             return NULL;
         }
         live = live_view.buf;
     }
     for (Py_ssize_t vehicle = 0; status == ACTION_OK && vehicle < self->count; ++vehicle) {
-        if (live == NULL || live[vehicle]) write_packet(self, &action, vehicle, arm);
+        if (live == NULL || live[vehicle]) write_packet(self, vehicle, arm);
     }
     if (live_view.obj != NULL) PyBuffer_Release(&live_view);
-    PyBuffer_Release(&action);
     return PyLong_FromLong(status);
 }
 
 static void ActionWriter_dealloc(ActionWriter *self) {
     if (self->packets.obj != NULL) PyBuffer_Release(&self->packets);
     PyMem_Free(self->fields);
+    PyMem_Free(self->staged);
     PyTypeObject *type = Py_TYPE(self);
     type->tp_free((PyObject *)self);
     Py_DECREF(type);

@@ -13,9 +13,10 @@ enum { PACKED_POSITION = 0, PACKED_VELOCITY = 3, PACKED_QUATERNION = 6, PACKED_R
 enum { OBSTACLE_BOX = 0, OBSTACLE_CYLINDER = 1, OBSTACLE_SPHERE = 2 };
 #define OBSTACLE_WIDTH 8
 
-/* Single-UAV entries before the obstacle features: position, attitude, velocity, rates, target offset,
- * target velocity. */
+/* Single-UAV entries before the obstacle features: position, attitude, velocity, rates, target offset (from
+ * OWN_TARGET_OFFSET on), target velocity. */
 #define OWN_HEAD 19
+#define OWN_TARGET_OFFSET 13
 
 /* Values per formation neighbour slot: relative position (3), relative velocity (3), distance, present. */
 #define SLOT_SIZE 8
@@ -187,7 +188,7 @@ static void own_row(const OwnLayout *own, const StateInputs *in, Py_ssize_t i, d
         row[k] = state[PACKED_POSITION + k] - in->origin[k];
         row[7 + k] = state[PACKED_VELOCITY + k];
         row[10 + k] = state[PACKED_RATES + k];
-        row[13 + k] = target[k] - state[PACKED_POSITION + k];
+        row[OWN_TARGET_OFFSET + k] = target[k] - state[PACKED_POSITION + k];
         row[16 + k] = target_velocity[k];
     }
     for (int k = 0; k < 4; ++k) row[3 + k] = state[PACKED_QUATERNION + k];
@@ -376,16 +377,16 @@ static double nearest_neighbour(const FormationWriter *self, Py_ssize_t i) {
     return least;
 }
 
-/* write(out, packed, target_position, target_velocity, soc, origin, features, nearest): the N agents'
+/* write(out, packed, target_position, target_velocity, soc, origin, features, distances): the N agents'
  * observations into out, (N, size) float32, clipped into the bounds; the inputs as ObservationWriter.write's,
- * features (N, F) float64 (None when F = 0); nearest, (N,) float64, receives each agent's nearest-neighbour
- * distance, m. */
+ * features (N, F) float64 (None when F = 0); distances, (2, N) float64, receives each agent's nearest-neighbour
+ * distance (row 0) and its distance to its target (row 1), m, both in the bits of np.linalg.norm(axis=-1). */
 static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 8) {
-        PyErr_SetString(PyExc_TypeError, "write(out, packed, target_position, target_velocity, soc, origin, features, nearest)");
+        PyErr_SetString(PyExc_TypeError, "write(out, packed, target_position, target_velocity, soc, origin, features, distances)");
         return NULL;
     }
-    Py_buffer out, features = {0}, nearest;
+    Py_buffer out, features = {0}, nearest; /* nearest: the (2, N) distances */
     StateInputs in;
     if (take_output(args[0], self->size, &out)) return NULL;
     if (out.shape[0] != self->count) {
@@ -399,9 +400,9 @@ static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *a
     }
     int failed = self->feature_count > 0 && fg_get_doubles(args[6], self->count * self->feature_count, "features", &features);
     if (!failed && PyObject_GetBuffer(args[7], &nearest, PyBUF_ND | PyBUF_FORMAT | PyBUF_WRITABLE) == 0) {
-        if (!fg_is_float64(&nearest) || nearest.len != 8 * self->count) {
+        if (!fg_is_float64(&nearest) || nearest.len != 16 * self->count) {
             PyBuffer_Release(&nearest);
-            PyErr_Format(PyExc_TypeError, "nearest must be a writable float64 array of %zd values", self->count);
+            PyErr_Format(PyExc_TypeError, "distances must be a writable (2, %zd) float64 array", self->count);
             failed = 1;
         }
     } else {
@@ -442,7 +443,9 @@ static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *a
                    sizeof(double) * self->feature_count);
         }
         store_clipped(row, self->size, self->low, self->high, (float *)out.buf + self->size * i);
+        const double *offset = row + OWN_TARGET_OFFSET;
         ((double *)nearest.buf)[i] = nearest_neighbour(self, i);
+        ((double *)nearest.buf)[self->count + i] = sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2]);
     }
     if (features.obj != NULL) PyBuffer_Release(&features);
     PyBuffer_Release(&nearest);

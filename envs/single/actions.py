@@ -77,6 +77,13 @@ _MODES = {
 }
 
 
+def _describe_shape(action: object) -> object:
+    """The shape of an action for an error message (per row for a list of rows)."""
+    if isinstance(action, (list, tuple)) and action and hasattr(action[0], "shape"):
+        return [np.shape(row) for row in action]
+    return np.shape(action)
+
+
 def _hover_centred_inverse(value: np.ndarray, low: float, middle: float, high: float) -> np.ndarray:
     return np.where(value >= middle, (value - middle) / (high - middle), (value - middle) / (middle - low))
 
@@ -174,8 +181,8 @@ class ActionCodec:
         return spaces.Box(-1.0, 1.0, shape=(self.action_type.size,), dtype=np.float32)
 
     def command(self, action: np.ndarray, arm: ArmRequest = ArmRequest.KEEP, live: np.ndarray | None = None) -> None:
-        """Check a normalised action of the N vehicles (N x k values, float32 or float64, any shape) and write
-        it into the controller as one fresh packet per vehicle (per live vehicle if ``live``, (N,) bool, is
+        """Check a normalised action of the N vehicles (N x k values, float32 or float64, in one array of any
+        shape or a list of N rows) and write it into the controller as one fresh packet per vehicle (per live vehicle if ``live``, (N,) bool, is
         given: the others receive nothing). ``arm`` rides along in the packets (the envs send ARM with the
         first action of an episode). Components within float32 rounding of [-1, 1] are clipped.
 
@@ -183,7 +190,10 @@ class ActionCodec:
             NonFiniteInputError: On NaN or inf (nothing is written).
             ConfigError: On a wrong size, a non-numeric action or a component outside [-1, 1] (nothing is written).
         """
-        status = ActionStatus(self._writer.write(action, int(arm), live))
+        code = self._writer.write(action, int(arm), live)
+        if code == ActionStatus.OK:  # compared as an int: making the enum member costs more than writing
+            return
+        status = ActionStatus(code)
         if status is ActionStatus.UNSUPPORTED_BUFFER:
             try:
                 converted = np.ascontiguousarray(action, dtype=np.float64)
@@ -196,7 +206,7 @@ class ActionCodec:
             raise NonFiniteInputError("action", action)
         if status is ActionStatus.WRONG_SIZE:
             count = self.controller.num_vehicles
-            raise ConfigError("action", np.shape(action), f"must hold {count} x {self.action_type.size} values")
+            raise ConfigError("action", _describe_shape(action), f"must hold {count} x {self.action_type.size} values")
         raise ConfigError("action", action, "components must lie in [-1, 1] (the action space)")
 
     def _plan(self) -> tuple[list[PacketField], tuple[np.ndarray, float] | None]:

@@ -28,7 +28,7 @@ def build(layout: FormationLayout, positions=POSITIONS, velocities=VELOCITIES, f
 
 
 def _slots(layout: FormationLayout) -> np.ndarray:
-    matrix, _ = build(layout)
+    matrix = build(layout).matrix
     own = layout.own.size
     return matrix[:, own : own + SLOT_SIZE * layout.slots].reshape(len(POSITIONS), layout.slots, SLOT_SIZE)
 
@@ -66,7 +66,7 @@ def test_joint_mode_sees_every_other_agent_in_index_order():
 
 def test_more_slots_than_neighbours_are_padded():
     layout = FormationLayout(2, NeighbourMode.RANGE, neighbours=4, comm_range_m=10.0)
-    matrix, _ = build(layout, POSITIONS[:2], VELOCITIES[:2])
+    matrix = build(layout, POSITIONS[:2], VELOCITIES[:2]).matrix
     slots = matrix[:, layout.own.size : layout.own.size + 4 * SLOT_SIZE].reshape(2, 4, SLOT_SIZE)
     assert slots[:, 0, 7].tolist() == [1.0, 1.0]
     np.testing.assert_allclose(slots[:, 1:, 6], 10.0)
@@ -80,22 +80,23 @@ def test_random_fleets_match_the_reference_slots_and_nearest_distances(mode, cou
     positions[1] = positions[0] + [1.0, 0.0, 0.0]  # a tie: agents 0 and 2 equally far from 1 in range mode
     positions[2] = positions[1] + [1.0, 0.0, 0.0]
     layout = FormationLayout(count, mode, neighbours=3, comm_range_m=5.0)
-    matrix, nearest = build(layout, positions, velocities)
+    matrix, nearest, tracking = build(layout, positions, velocities)
     own = layout.own.size
     slots = matrix[:, own : own + SLOT_SIZE * layout.slots].reshape(count, layout.slots, SLOT_SIZE)
     expected = np.clip(reference_slots(layout, positions, velocities), *(bound[own : own + SLOT_SIZE * layout.slots].reshape(layout.slots, SLOT_SIZE) for bound in layout.bounds()))
     np.testing.assert_array_equal(slots, expected.astype(np.float32))
     distances = np.linalg.norm(positions[None, :, :] - positions[:, None, :], axis=-1) + np.diag(np.full(count, np.inf))
     np.testing.assert_array_equal(nearest, distances.min(axis=1))
+    np.testing.assert_array_equal(tracking, np.zeros(count))  # inputs_for targets the positions themselves
 
 
 def test_built_observations_lie_in_the_space_and_clip():
     layout = FormationLayout(4, NeighbourMode.RANGE, neighbours=2, comm_range_m=3.0, features=(Feature("f", 2, 0.0, 1.0),))
-    inputs = inputs_for(POSITIONS, VELOCITIES)
+    inputs = inputs_for(POSITIONS, VELOCITIES)._replace(target_position=np.zeros(3))  # one target for all
     inputs.packed_states[0, 10] = 80.0  # a body rate beyond the bounds: clipped to 50 rad/s
     features = np.array([[0.5, 7.0]] * 4)  # 7 is out of bounds: clipped to 1
     obstacles = (BoxObstacle((2.0, -1.0, 0.0), (3.0, 1.0, 4.0)),)
-    matrix, nearest = layout.writer(obstacles).build(inputs, features)
+    matrix, nearest, tracking = layout.writer(obstacles).build(inputs, features)
     assert matrix.shape == (4, layout.size) == (4, layout.own.size + 2 * SLOT_SIZE + 2)
     assert matrix.dtype == np.float32
     assert all(layout.box_space().contains(row) for row in matrix)
@@ -104,12 +105,13 @@ def test_built_observations_lie_in_the_space_and_clip():
     np.testing.assert_array_equal(matrix[:, : layout.own.size], layout.own.writer(obstacles).build(inputs))
     assert matrix[0, 10] == 50.0
     assert nearest == pytest.approx([1.0, 2.0, 1.0, 4.0])
+    np.testing.assert_array_equal(tracking, np.linalg.norm(POSITIONS, axis=-1))
 
 
 def test_features_in_another_dtype_are_converted():
     layout = FormationLayout(4, features=(Feature("f", 1, 0.0, 1.0),))
-    exact, _ = build(layout, features=np.full((4, 1), 0.5))
-    other, _ = build(layout, features=np.full((4, 1), 0.5, dtype=np.float32))
+    exact = build(layout, features=np.full((4, 1), 0.5)).matrix
+    other = build(layout, features=np.full((4, 1), 0.5, dtype=np.float32)).matrix
     np.testing.assert_array_equal(other, exact)
 
 

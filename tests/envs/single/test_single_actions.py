@@ -106,6 +106,21 @@ def test_lists_and_other_dtypes_are_converted():
     np.testing.assert_array_equal(packet(controller)["velocity"], first)
 
 
+def test_a_list_of_rows_in_any_dtype_is_one_action_per_vehicle():
+    codec, controller = make_codec(ActionType.VELOCITY, count=3)
+    rows = [np.full(4, 0.5, dtype=np.float32), np.full(4, 0.5), [0.5, 0.5, 0.5, 0.5]]  # the list row is converted
+    codec.command(rows)
+    velocity = controller.commands["velocity"].copy()
+    codec.command(np.full((3, 4), 0.5))
+    np.testing.assert_array_equal(controller.commands["velocity"], velocity)
+    assert controller.commands["sequence"].tolist() == [2, 2, 2]
+    with pytest.raises(ConfigError, match="3 x 4 values"):
+        codec.command([np.zeros(4), np.zeros(3), np.zeros(4)])
+    with pytest.raises(NonFiniteInputError):
+        codec.command([np.zeros(4), np.zeros(4), np.array([0.0, np.nan, 0.0, 0.0], dtype=np.float32)])
+    assert controller.commands["sequence"].tolist() == [2, 2, 2]  # nothing written
+
+
 def test_float32_rounding_beyond_one_is_clipped():
     codec, controller = make_codec(ActionType.ROTOR_SPEEDS)
     codec.command(np.full(4, np.nextafter(np.float32(1.0), np.float32(2.0))))
