@@ -36,6 +36,8 @@ FUNCTIONS = (
     "b3InitStepSimulationCommand",
     "b3RequestActualStateCommandInit",
     "b3GetStatusActualState",
+    "b3CollisionFilterCommandInit",
+    "b3SetCollisionFilterPair",
 )
 
 #: pybullet.c's table of client handles, indexed by the Python client id.

@@ -63,9 +63,14 @@ class BulletLoop:
         state_every_substep: Read the bodies after every substep (effects read the state), not only the last.
         wind: ``(fgw_wind address or None for a constant wind, state, velocity)``, or ``None`` for no wind.
         screen: The contact screen: every vehicle's bounding-sphere radius plus a margin (m), whether there is a
-            ground plane at z = 0, and the obstacles' axis-aligned bounds (K, 6) ``(x0, y0, z0, x1, y1, z1)``, m.
-            A substep in which no sphere reaches the ground, a box or another sphere skips ``getContactPoints``
-            (no contact is possible); the others ask pybullet.
+            ground plane at z = 0, the obstacles' axis-aligned bounds (K, 6) ``(x0, y0, z0, x1, y1, z1)``, m,
+            the tick, s, and whether to switch ground pairs. A substep in which no sphere reaches the ground, a
+            box or another sphere skips ``getContactPoints`` (no contact is possible); the others ask pybullet.
+            With switching, before each tick a vehicle whose sphere cannot reach the ground within the tick (at
+            its current speed) has its ground pair switched off in pybullet's collision filter, so that Bullet
+            skips testing it against the infinite plane; it is switched back on before the sphere can reach the
+            ground. Every contact is still seen; see :data:`~formation_gym.envs.world.world.GROUND_PAIR_SWITCH`
+            for what changes in the last bits.
     """
 
     def __init__(
@@ -78,7 +83,7 @@ class BulletLoop:
         moving_air: bool,
         state_every_substep: bool,
         wind: tuple[int | None, np.ndarray, np.ndarray] | None,
-        screen: tuple[float, bool, np.ndarray],
+        screen: tuple[float, bool, np.ndarray, float, bool],
     ) -> None:
         for array in buffers:
             if array.dtype != np.float64 or not array.flags.c_contiguous:
@@ -89,13 +94,14 @@ class BulletLoop:
         for body, (kind, index) in kinds.items():
             codes[body], indices[body] = KIND_CODES[kind], index
         wind_addresses = None if wind is None else (wind[0], _address(wind[1]), _address(wind[2]))
-        reach, ground, boxes = screen
+        reach, ground, boxes, tick_dt, switch_ground_pairs = screen
         boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 6)
         self._buffers = (*buffers, boxes)
         self._loop = _bullet_loop.Loop(
             pybullet, backend.client, tuple(backend.bodies), tuple(codes), tuple(indices), model_address, substeps,
             moving_air, state_every_substep, tuple(_address(array) for array in buffers), wind_addresses,
-            (float(reach), bool(ground), _address(boxes) if len(boxes) else None, len(boxes)),
+            (float(reach), bool(ground), _address(boxes) if len(boxes) else None, len(boxes), float(tick_dt),
+             bool(switch_ground_pairs)),
         )
         self.run = self._loop.run
         """``run(ticks, commands, noise) -> (ticks flown, bad command, bad observer, contacts, least separation)``:
@@ -160,3 +166,7 @@ class BulletLoop:
     def read(self) -> None:
         """The bodies' states into the raw buffer (after a reset)."""
         self._loop.read()
+
+    def ground_pairs(self) -> tuple[bool, ...]:
+        """Whether each vehicle's ground pair is switched on (it may reach the ground within a tick)."""
+        return self._loop.ground_pairs()

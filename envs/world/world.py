@@ -62,6 +62,16 @@ class Flight(NamedTuple):
 #: substep the screen clears has no contact point to report.
 CONTACT_SCREEN_MARGIN_M = 0.1
 
+#: Switch each vehicle's ground pair off in pybullet while the vehicle cannot reach the ground within a tick
+#: (see :class:`~formation_gym.envs.world.bullet_loop.BulletLoop`): Bullet then skips testing it against the
+#: infinite plane, about a tenth of a hovering env step. Every contact is still made and reported, and a
+#: vehicle's flight alone (take-off, landing, obstacles) keeps the bits of the unswitched world. When a vehicle
+#: already touching another body reaches the ground, Bullet solves its contacts in another order than it
+#: would have with the pair on all along, and the pile that follows drifts apart from the unswitched world's:
+#: in the world tests' pile-up of three vehicles, by at most 0.3 mm/s in impact speed, with the same contacts
+#: tick by tick. Runs stay deterministic; set this to False for the unswitched world.
+GROUND_PAIR_SWITCH = True
+
 #: Controller period of the thesis autopilot, s (250 Hz).
 DEFAULT_DT = 0.004
 
@@ -168,7 +178,7 @@ class World:
             boxes = np.array([obstacle.bounding_box for obstacle in self.spec.obstacles], dtype=float).reshape(-1, 6)
             self._loop = BulletLoop(
                 self.backend, ctypes.addressof(self.model), substeps, buffers, moving_air=self._moving_air,
-                state_every_substep=self._state_every_substep, wind=wind, screen=(reach, self.spec.ground, boxes),
+                state_every_substep=self._state_every_substep, wind=wind, screen=(reach, self.spec.ground, boxes, self.dt, GROUND_PAIR_SWITCH),
             )
         self._read_state()
         self._refresh_air_and_rows()

@@ -16,7 +16,9 @@
  *  - or through pybullet's Python functions (applyExternalForce, applyExternalTorque, stepSimulation,
  *    getBasePositionAndOrientation, getBaseVelocity) called from C, with the arguments of the Python path.
  * Contacts are always listed by getContactPoints. The rotation matrix is computed here (fgw_rotation, Bullet's
- * formula) instead of by a getMatrixFromQuaternion call.
+ * formula) instead of by a getMatrixFromQuaternion call. A vehicle out of the ground's reach has its ground pair
+ * switched off in pybullet's collision filter (Loop.ground_body), which spares Bullet a narrowphase test per
+ * vehicle and step.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -34,7 +36,7 @@ typedef int (*observer_fn)(void *context, const double *rows);
 
 /* Pybullet functions and the constant arguments of their calls. */
 typedef struct {
-    PyObject *apply_force, *apply_torque, *step_simulation, *contacts, *pose, *velocity;
+    PyObject *apply_force, *apply_torque, *step_simulation, *contacts, *pose, *velocity, *filter_pair;
     PyObject *client, *link_frame, *base_link, *any_body, *any_link, *origin;
 } bullet_api;
 
@@ -53,6 +55,8 @@ typedef struct {
     b3_handle (*state_command)(b3_handle client, int body);
     int (*read_state)(b3_handle status, int *body, int *dof_q, int *dof_u, const double **inertial_frame,
                       const double **q, const double **q_dot, const double **reactions);
+    b3_handle (*filter_command)(b3_handle client);
+    void (*filter_pair)(b3_handle command, int body_a, int body_b, int link_a, int link_b, int enable);
 } b3_api;
 
 typedef struct {
@@ -75,6 +79,13 @@ typedef struct {
     int ground;              /* a ground plane at z = 0 */
     Py_ssize_t box_count;
     const double *boxes;     /* box_count x 6: axis-aligned bounds (x0, y0, z0, x1, y1, z1) of the obstacles, m */
+    /* Ground pairs: Bullet tests every vehicle against the infinite ground plane in every step, contact or not.
+     * Before each tick the loop switches a vehicle's ground pair off (pybullet's collision filter) while the
+     * vehicle cannot reach the ground within the tick (centre above reach + speed x tick), and back on before
+     * it can: the contacts are those of the unfiltered world, the narrowphase work is skipped. */
+    int ground_body;               /* the plane's body id, -1 without one or with switching off */
+    unsigned char *ground_pair_on; /* per vehicle: its ground pair is enabled */
+    double tick_dt;                /* controller period, s */
     controller_fn controller;
     void *controller_context;
     const double *controller_commands;
@@ -211,6 +222,41 @@ static int vehicle_of(const Loop *self, long body) {
         return -1;
     }
     return self->body_index[body];
+}
+
+/* Switch vehicle i's ground pair to `on` (see Loop.ground_pair_on). */
+static int set_ground_pair(Loop *self, int i, int on) {
+    if (self->client != NULL) {
+        b3_handle command = self->c_api.filter_command(self->client);
+        self->c_api.filter_pair(command, self->body_ids[i], self->ground_body, -1, -1, on);
+        self->c_api.submit(self->client, command);
+    } else {
+        PyObject *ground = PyLong_FromLong(self->ground_body), *enable = PyLong_FromLong(on);
+        int status = -1;
+        if (ground != NULL && enable != NULL) {
+            PyObject *args[6] = {PyTuple_GET_ITEM(self->bodies, i), ground, self->api.base_link, self->api.base_link,
+                                 enable, self->api.client};
+            status = call_ignoring_result(self->api.filter_pair, args, 6);
+        }
+        Py_XDECREF(ground);
+        Py_XDECREF(enable);
+        if (status) return -1;
+    }
+    self->ground_pair_on[i] = (unsigned char)on;
+    return 0;
+}
+
+/* Before a tick: each vehicle's ground pair on exactly when it may reach the ground within the tick. */
+static int switch_ground_pairs(Loop *self) {
+    for (int i = 0; i < self->n && self->ground_body >= 0; ++i) {
+        const double *row = self->raw + RAW_WIDTH * i;
+        double speed = sqrt(row[3] * row[3] + row[4] * row[4] + row[5] * row[5]);
+        int near = !(row[2] > self->reach + speed * self->tick_dt); /* NaN keeps the pair on */
+        if (near != self->ground_pair_on[i] && set_ground_pair(self, i, near)) {
+            return -1;
+        }
+    }
+    return 0;
 }
 
 /* Whether some vehicle may touch something (the contact screen in Loop). */
@@ -416,6 +462,10 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
     int bad_command = -1, bad_observer = -1, tick = 0;
     double least = INFINITY;
     for (; tick < ticks; ++tick) {
+        if (switch_ground_pairs(self)) {
+            Py_DECREF(events);
+            return NULL;
+        }
         const double *commands = given;
         if (commands == NULL) {
             self->controller(self->controller_context, self->packed);
@@ -485,10 +535,11 @@ static PyObject *Loop_use_c_api(Loop *self, PyObject *api) {
     if (api != Py_None) {
         void **functions[] = {(void **)&chosen.can_submit, (void **)&chosen.force_command, (void **)&chosen.add_force,
                               (void **)&chosen.add_torque, (void **)&chosen.submit, (void **)&chosen.step_command,
-                              (void **)&chosen.state_command, (void **)&chosen.read_state};
+                              (void **)&chosen.state_command, (void **)&chosen.read_state,
+                              (void **)&chosen.filter_command, (void **)&chosen.filter_pair};
         Py_ssize_t count = (Py_ssize_t)(sizeof functions / sizeof functions[0]);
         if (!PyTuple_Check(api) || PyTuple_GET_SIZE(api) != count + 2) {
-            PyErr_SetString(PyExc_ValueError, "use_c_api takes None or (slot, link frame, 8 function addresses)");
+            PyErr_SetString(PyExc_ValueError, "use_c_api takes None or (slot, link frame, 10 function addresses)");
             return NULL;
         }
         chosen.slot = as_pointer(PyTuple_GET_ITEM(api, 0));
@@ -534,7 +585,7 @@ static int load_api(bullet_api *api, PyObject *pybullet, PyObject *client) {
         {&api->apply_force, "applyExternalForce"}, {&api->apply_torque, "applyExternalTorque"},
         {&api->step_simulation, "stepSimulation"},  {&api->contacts, "getContactPoints"},
         {&api->pose, "getBasePositionAndOrientation"}, {&api->velocity, "getBaseVelocity"},
-        {&api->link_frame, "LINK_FRAME"},
+        {&api->filter_pair, "setCollisionFilterPair"}, {&api->link_frame, "LINK_FRAME"},
     };
     for (size_t k = 0; k < sizeof functions / sizeof functions[0]; ++k) {
         *functions[k].slot = PyObject_GetAttrString(pybullet, functions[k].name);
@@ -553,7 +604,7 @@ static int load_api(bullet_api *api, PyObject *pybullet, PyObject *client) {
 
 static void clear_api(bullet_api *api) {
     PyObject **slots[] = {&api->apply_force, &api->apply_torque, &api->step_simulation, &api->contacts, &api->pose,
-                          &api->velocity, &api->client, &api->link_frame, &api->base_link, &api->any_body,
+                          &api->velocity, &api->filter_pair, &api->client, &api->link_frame, &api->base_link, &api->any_body,
                           &api->any_link, &api->origin};
     for (size_t k = 0; k < sizeof slots / sizeof slots[0]; ++k) {
         Py_CLEAR(*slots[k]);
@@ -561,16 +612,18 @@ static void clear_api(bullet_api *api) {
 }
 
 /* Loop(pybullet, client, bodies, body_kinds, body_indices, model, substeps, moving_air, state_every_substep,
- *      buffers, wind, screen) with screen = (reach, ground, boxes address, box count), buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses
+ *      buffers, wind, screen) with screen = (reach, ground, boxes address, box count, tick dt, switch ground pairs), buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses
  *      and wind = (fgw_wind or None for a constant wind, state, velocity) addresses, or None for still air. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
     static char *keywords[] = {"pybullet", "client", "bodies", "body_kinds", "body_indices", "model", "substeps",
                                "moving_air", "state_every_substep", "buffers", "wind", "screen", NULL};
     PyObject *pybullet, *client, *bodies, *kinds, *indices, *model, *buffers, *wind, *boxes;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO!O!O!OippO!O(dpOn)", keywords, &pybullet, &client, &PyTuple_Type,
+    int switch_ground_pairs = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "OOO!O!O!OippO!O(dpOndp)", keywords, &pybullet, &client, &PyTuple_Type,
                                      &bodies, &PyTuple_Type, &kinds, &PyTuple_Type, &indices, &model, &self->substeps,
                                      &self->moving_air, &self->state_every_substep, &PyTuple_Type, &buffers, &wind,
-                                     &self->reach, &self->ground, &boxes, &self->box_count)) {
+                                     &self->reach, &self->ground, &boxes, &self->box_count, &self->tick_dt,
+                                     &switch_ground_pairs)) {
         return -1;
     }
     self->boxes = as_pointer(boxes);
@@ -600,10 +653,20 @@ static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
     for (int i = 0; i < self->n; ++i) {
         self->body_ids[i] = (int)PyLong_AsLong(PyTuple_GET_ITEM(bodies, i));
     }
+    self->ground_body = -1;
     for (Py_ssize_t k = 0; k < self->body_count; ++k) {
         self->body_kind[k] = (int)PyLong_AsLong(PyTuple_GET_ITEM(kinds, k));
         self->body_index[k] = (int)PyLong_AsLong(PyTuple_GET_ITEM(indices, k));
+        if (self->body_kind[k] == 0 && self->ground && switch_ground_pairs) {
+            self->ground_body = (int)k;
+        }
     }
+    self->ground_pair_on = PyMem_Malloc((size_t)self->n);
+    if (self->ground_pair_on == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    memset(self->ground_pair_on, 1, (size_t)self->n); /* pybullet's default: every pair collides */
     double **slots[] = {&self->raw, &self->speeds, &self->thrusts, &self->air,
                         &self->packed, &self->force, &self->torque, &self->speed_before};
     for (int k = 0; k < 8; ++k) {
@@ -628,14 +691,25 @@ static void Loop_dealloc(Loop *self) {
     PyMem_Free(self->body_kind);
     PyMem_Free(self->body_index);
     PyMem_Free(self->body_ids);
+    PyMem_Free(self->ground_pair_on);
     PyTypeObject *type = Py_TYPE(self);
     type->tp_free((PyObject *)self);
     Py_DECREF(type);
 }
 
+/* ground_pairs() -> tuple of bools: whether each vehicle's ground pair is switched on now. */
+static PyObject *Loop_ground_pairs(Loop *self, PyObject *Py_UNUSED(ignored)) {
+    PyObject *states = PyTuple_New(self->n);
+    for (int i = 0; states != NULL && i < self->n; ++i) {
+        PyTuple_SET_ITEM(states, i, PyBool_FromLong(self->ground_pair_on[i]));
+    }
+    return states;
+}
+
 static PyMethodDef Loop_methods[] = {
     {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL, "Fly ticks: (ticks flown, bad command, bad observer, events)."},
     {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw rows."},
+    {"ground_pairs", (PyCFunction)Loop_ground_pairs, METH_NOARGS, "Whether each vehicle's ground pair is on."},
     {"set_controller", (PyCFunction)Loop_set_controller, METH_VARARGS, "Set or remove the controller hook."},
     {"set_observer", (PyCFunction)Loop_set_observer, METH_VARARGS, "Set or remove the per-tick observer hook."},
     {"use_c_api", (PyCFunction)Loop_use_c_api, METH_O, "Submit through pybullet's b3 C API (a tuple) or its Python functions (None)."},

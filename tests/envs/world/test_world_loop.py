@@ -128,9 +128,11 @@ def _crash_course(world: World) -> list[tuple[int, str, int, float]]:
 
 
 def test_the_contact_screen_never_hides_a_contact(monkeypatch):
-    # Arrange: the same course with the screen on and with it reaching everything (pybullet asked every substep)
+    # Arrange: the same course with the screen on and with it reaching everything (pybullet asked every substep);
+    # ground pairs are not switched here (their own test follows)
     import formation_gym.envs.world.world as world_module
 
+    monkeypatch.setattr(world_module, "GROUND_PAIR_SWITCH", False)
     spec = WorldSpec(obstacles=(BoxObstacle((5.0, -1.0, 0.0), (6.0, 1.0, 3.0)),))
     with World(num_vehicles=3, spec=spec) as screened:
         expected_kinds = {"vehicle", "obstacle", "ground"}
@@ -151,3 +153,37 @@ def test_the_crash_course_flies_the_same_through_pybullets_c_api_and_its_python_
     with World(num_vehicles=3, spec=spec) as through_python:
         assert _crash_course(through_python) == events
         np.testing.assert_array_equal(through_python.states.packed, final)
+
+
+def _drop_and_land(world: World) -> np.ndarray:
+    """One vehicle hovers at 3 m, cuts its motors, falls, hits the ground and comes to rest: its states."""
+    world.reset(np.array([[0.0, 0.0, 3.0]]), hover=True)
+    hover = np.full((1, 4), world.vehicle.hover_rotor_speed)
+    rows = [world.step(hover if tick < 50 else np.zeros((1, 4))).packed.copy() for tick in range(600)]
+    return np.array(rows)
+
+
+def test_ground_pairs_switch_off_out_of_reach_and_keep_every_contact(monkeypatch):
+    import formation_gym.envs.world.world as world_module
+
+    spec = WorldSpec(obstacles=(BoxObstacle((5.0, -1.0, 0.0), (6.0, 1.0, 3.0)),))
+    with World() as switched:
+        switched.reset(np.array([[0.0, 0.0, 3.0]]), hover=True)
+        switched.step(np.full((1, 4), switched.vehicle.hover_rotor_speed))
+        assert switched._loop.ground_pairs() == (False,)  # 3 m up, hovering: out of reach
+        landing = _drop_and_land(switched)
+        assert switched._loop.ground_pairs() == (True,)  # resting on the ground
+    with World(num_vehicles=3, spec=spec) as switched:
+        events = _crash_course(switched)
+    monkeypatch.setattr(world_module, "GROUND_PAIR_SWITCH", False)
+    with World() as unswitched:
+        assert unswitched._loop.ground_pairs() == (True,)
+        reference_landing = _drop_and_land(unswitched)
+    with World(num_vehicles=3, spec=spec) as unswitched:
+        reference = _crash_course(unswitched)
+    # A vehicle's own fall and landing: the bits of the unswitched world.
+    np.testing.assert_array_equal(landing, reference_landing)
+    assert landing[-1, 0, 2] < 0.1 and np.abs(landing[-1, 0, 3:6]).max() < 1e-2  # at rest on the ground
+    # The pile-up: the same contacts tick by tick; impact speeds within 1 mm/s (see GROUND_PAIR_SWITCH).
+    assert [event[:3] for event in events] == [event[:3] for event in reference]
+    np.testing.assert_allclose([event[3] for event in events], [event[3] for event in reference], rtol=0.0, atol=1e-3)
