@@ -28,6 +28,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import configure as configure_sb3_logger
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
@@ -142,6 +143,8 @@ def train(config: TrainConfig, out: Path) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     vec = make_vec_env(config)
     model = algorithm(config.policy, vec, seed=config.seed, device="cpu", verbose=0, **config.hyperparameters)
+    # SB3's default logger makes an empty SB3-<time> folder in the system temp dir for every run: log (nothing) here.
+    model.set_logger(configure_sb3_logger(str(out), [""]))
     callback = EvalCheckpoint(config, out)
     model.learn(total_timesteps=config.total_timesteps, callback=callback)
     if not callback.history or callback.history[-1].steps != model.num_timesteps:

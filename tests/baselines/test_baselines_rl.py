@@ -6,6 +6,7 @@ Budget: well under 1e4 env steps in total (REFERENCES.md: CI uses at most about 
 from __future__ import annotations
 
 import json
+import tempfile
 
 import gymnasium as gym
 import numpy as np
@@ -65,7 +66,10 @@ def test_parallel_vec_env_presents_agents_as_sub_envs_and_resets_the_team():
         vec.close()
 
 
-def test_ppo_hover_round_trip_through_the_cli(tmp_path):
+def test_ppo_hover_round_trip_through_the_cli(tmp_path, monkeypatch):
+    scratch = tmp_path / "system_temp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))  # where SB3's default logger would make a folder
     config = write_config(
         tmp_path / "ppo_tiny.yaml", env_id="formation_gym/Hover-v0", env_kwargs={"action_type": "position", "max_episode_steps": 25}, algo="PPO",
         hyperparameters={"n_steps": 128, "batch_size": 64, "n_epochs": 2}, total_timesteps=256, seed=0,
@@ -76,6 +80,7 @@ def test_ppo_hover_round_trip_through_the_cli(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["steps"] == 256 and summary["steps_per_s"] > 0
     assert len((out / "eval.jsonl").read_text().splitlines()) == 1
+    assert not list(scratch.glob("SB3-*"))  # no logger folder left in the system temp dir
     spec, policy = load_policy(f"sb3:PPO:{out / 'final.zip'}")
     assert spec.action_type == "position" and spec.env_ids == ("formation_gym/Hover-v0",)
     env = gym.make("formation_gym/Hover-v0", action_type="position")
