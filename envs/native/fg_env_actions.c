@@ -36,11 +36,12 @@ typedef struct {
     double wrench_inverse[16], thrust_coefficient;
     Py_ssize_t mode_offset, arm_offset, sequence_offset;
     int32_t mode;
+    int state; /* UNINITIALISED, INITIALISING (or failed) or READY */
 } ActionWriter;
 
-/* ActionWriter(packets, count, action_size, fields, offsets, mix, layout)
+/* ActionWriter(packets, count, action_size, field_count, fields, offsets, mix, layout)
  *   packets: the (count,) fg_command array as bytes (commands.view(np.uint8)), writable;
- *   fields: (F, 4) float64 rows (source, centre, high_slope, low_slope); offsets: F byte offsets (float64);
+ *   fields: (F, 4) float64 rows, F = field_count (source, centre, high_slope, low_slope); offsets: F byte offsets (float64);
  *   mix: None or (wrench_inverse 16 float64 row-major, thrust coefficient N s^2/rad^2);
  *   layout: (mode value, mode offset, arm offset, sequence offset). */
 static int ActionWriter_init(ActionWriter *self, PyObject *args, PyObject *kwargs) {
@@ -54,10 +55,11 @@ static int ActionWriter_init(ActionWriter *self, PyObject *args, PyObject *kwarg
                                      &sequence_offset)) {
         return -1;
     }
-    if (self->fields != NULL) {
+    if (self->state != UNINITIALISED) {
         PyErr_SetString(PyExc_RuntimeError, "an ActionWriter is initialised once");
         return -1;
     }
+    self->state = INITIALISING;
     if (count < 1 || action_size < 1 || field_count < 1) {
         PyErr_SetString(PyExc_ValueError, "count, action_size and field_count must be >= 1");
         return -1;
@@ -122,6 +124,7 @@ static int ActionWriter_init(ActionWriter *self, PyObject *args, PyObject *kwarg
     self->mode_offset = mode_offset;
     self->arm_offset = arm_offset;
     self->sequence_offset = sequence_offset;
+    self->state = READY;
     return 0;
 }
 
@@ -203,6 +206,10 @@ static void write_packet(const ActionWriter *self, Py_ssize_t vehicle, int32_t a
 static PyObject *ActionWriter_write(ActionWriter *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 3) {
         PyErr_SetString(PyExc_TypeError, "write(action, arm, live)");
+        return NULL;
+    }
+    if (self->state != READY) {
+        PyErr_SetString(PyExc_RuntimeError, "the ActionWriter was not initialised");
         return NULL;
     }
     int32_t arm = (int32_t)PyLong_AsLong(args[1]);

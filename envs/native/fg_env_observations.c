@@ -202,6 +202,7 @@ typedef struct {
     PyObject_HEAD
     OwnLayout own;
     double *low, *high, *row; /* bounds and a scratch row, own.size each */
+    int state;                /* UNINITIALISED, INITIALISING (or failed) or READY */
 } ObservationWriter;
 
 /* ObservationWriter(nearest, radius, obstacles, obstacle_count, low, high)
@@ -215,17 +216,20 @@ static int ObservationWriter_init(ObservationWriter *self, PyObject *args, PyObj
     if (!PyArg_ParseTupleAndKeywords(args, kwargs, "ndOnOO", keywords, &nearest, &radius, &obstacles, &obstacle_count, &low, &high)) {
         return -1;
     }
-    if (self->row != NULL) {
+    if (self->state != UNINITIALISED) {
         PyErr_SetString(PyExc_RuntimeError, "an ObservationWriter is initialised once");
         return -1;
     }
+    self->state = INITIALISING;
     if (own_layout_init(&self->own, nearest, radius, obstacles, obstacle_count)) return -1;
     Py_ssize_t size = self->own.size;
     if ((self->low = fg_copy_doubles(low, size, "low")) == NULL || (self->high = fg_copy_doubles(high, size, "high")) == NULL) {
         return -1;
     }
     self->row = PyMem_Malloc(sizeof(double) * size);
-    return self->row != NULL ? 0 : (PyErr_NoMemory(), -1);
+    if (self->row == NULL) return PyErr_NoMemory(), -1;
+    self->state = READY;
+    return 0;
 }
 
 /* write(out, packed, target_position, target_velocity, soc, origin): the observations of N vehicles into
@@ -236,6 +240,10 @@ static int ObservationWriter_init(ObservationWriter *self, PyObject *args, PyObj
 static PyObject *ObservationWriter_write(ObservationWriter *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 6) {
         PyErr_SetString(PyExc_TypeError, "write(out, packed, target_position, target_velocity, soc, origin)");
+        return NULL;
+    }
+    if (self->state != READY) {
+        PyErr_SetString(PyExc_RuntimeError, "the ObservationWriter was not initialised");
         return NULL;
     }
     Py_buffer out;
@@ -295,6 +303,7 @@ typedef struct {
     double *low, *high, *row; /* bounds and a scratch row, size each */
     double *distances; /* count x count centre distances, m */
     Py_ssize_t *order; /* one agent's chosen neighbours */
+    int state;         /* UNINITIALISED, INITIALISING (or failed) or READY */
 } FormationWriter;
 
 /* FormationWriter(nearest, radius, obstacles, obstacle_count, count, slots, joint, comm_range, feature_count, low, high)
@@ -312,10 +321,11 @@ static int FormationWriter_init(FormationWriter *self, PyObject *args, PyObject 
                                      &self->feature_count, &low, &high)) {
         return -1;
     }
-    if (self->row != NULL) {
+    if (self->state != UNINITIALISED) {
         PyErr_SetString(PyExc_RuntimeError, "a FormationWriter is initialised once");
         return -1;
     }
+    self->state = INITIALISING;
     if (self->count < 1 || self->slots < 0 || self->feature_count < 0 || (self->joint && self->slots != self->count - 1)) {
         PyErr_SetString(PyExc_ValueError, "count must be >= 1, slots and feature_count >= 0 (slots = count - 1 when joint)");
         return -1;
@@ -329,7 +339,9 @@ static int FormationWriter_init(FormationWriter *self, PyObject *args, PyObject 
     self->row = PyMem_Malloc(sizeof(double) * self->size);
     self->distances = PyMem_Malloc(sizeof(double) * self->count * self->count);
     self->order = PyMem_Malloc(sizeof(Py_ssize_t) * self->count);
-    return self->row != NULL && self->distances != NULL && self->order != NULL ? 0 : (PyErr_NoMemory(), -1);
+    if (self->row == NULL || self->distances == NULL || self->order == NULL) return PyErr_NoMemory(), -1;
+    self->state = READY;
+    return 0;
 }
 
 /* The centre distances between every pair, m: sqrt of the squares of p_j - p_i summed x, y, z in turn (the
@@ -384,6 +396,10 @@ static double nearest_neighbour(const FormationWriter *self, Py_ssize_t i) {
 static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 8) {
         PyErr_SetString(PyExc_TypeError, "write(out, packed, target_position, target_velocity, soc, origin, features, distances)");
+        return NULL;
+    }
+    if (self->state != READY) {
+        PyErr_SetString(PyExc_RuntimeError, "the FormationWriter was not initialised");
         return NULL;
     }
     Py_buffer out, features = {0}, nearest; /* nearest: the (2, N) distances */

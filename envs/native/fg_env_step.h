@@ -20,6 +20,9 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
+/* Life of a writer object: __init__ runs once; methods work only after it succeeded. */
+enum { UNINITIALISED = 0, INITIALISING = 1, READY = 2 };
+
 extern PyType_Spec fg_action_writer_spec;
 extern PyType_Spec fg_observation_writer_spec;
 extern PyType_Spec fg_formation_writer_spec;
