@@ -90,7 +90,7 @@ def _hover_centred_inverse(value: np.ndarray, low: float, middle: float, high: f
 
 class ActionStatus(enum.IntEnum):
     """What :meth:`ActionWriter.write <formation_gym.envs.native._env_step.ActionWriter>` found (C enum in
-    ``envs/native/fg_env_step.c``)."""
+    ``envs/native/fg_env_actions.c``)."""
 
     OK = 0
     NON_FINITE = 1

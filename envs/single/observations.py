@@ -119,7 +119,7 @@ class ObservationLayout:
         return ObservationWriter(self, obstacles)
 
 
-#: Obstacle kind codes of the C writer's obstacle rows (``envs/native/fg_env_step.c``).
+#: Obstacle kind codes of the C writers' obstacle rows (``envs/native/fg_env_observations.c``).
 OBSTACLE_KINDS = {BoxObstacle: 0, CylinderObstacle: 1, SphereObstacle: 2}
 
 
@@ -141,7 +141,7 @@ def obstacle_rows(obstacles: tuple[Obstacle, ...]) -> np.ndarray:
 
 class ObservationWriter:
     """Builds the observations of a layout in one world (its obstacles fixed), in C
-    (``envs/native/fg_env_step.c``).
+    (``envs/native/fg_env_observations.c``).
 
     The obstacle features are the nearest K points of the obstacles' surfaces (or the vehicle's own
     position, inside one) within R, nearest first (ties by offset); distances are sqrt(x^2 + y^2 + z^2).
