@@ -112,15 +112,20 @@ class SwapTask(FormationTask):
 
     def evaluate(self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...]) -> Verdict:
         distance = self._distance(states)
-        success = all(value < self.acceptance_radius_m for value in distance)
+        success = max(distance) < self.acceptance_radius_m  # every agent within the radius
         bonus = SUCCESS_BONUS if success else 0.0
         reward = [gained + bonus for gained in self._approach.step(distance)]
-        shares = [min(max(1.0 - value / initial, 0.0), 1.0) for value, initial in zip(distance, self._initial_distance)]
-        progress = sum(shares) / self.num_agents
+        progress = sum(_unit_share(1.0 - value / initial) for value, initial in zip(distance, self._initial_distance))
+        progress /= self.num_agents
         return Verdict(reward, success, 1.0 if success else progress)
 
     def describe(self) -> dict[str, object]:
         return {**super().describe(), "radius_m": self.radius_m, "altitude_m": self.altitude_m}
+
+
+def _unit_share(value: float) -> float:
+    """``value`` clipped into [0, 1]."""
+    return 0.0 if value < 0.0 else (1.0 if value > 1.0 else value)
 
 
 class FormationSwapEnv(FormationEnv):

@@ -119,7 +119,7 @@ class Approach:
 
 
 def _floats(values: np.ndarray | Sequence[float]) -> list[float]:
-    return values.tolist() if isinstance(values, np.ndarray) else [float(value) for value in values]
+    return values.tolist() if isinstance(values, np.ndarray) else list(values)
 
 
 class FormationTask(abc.ABC):
