@@ -178,14 +178,17 @@ class EnergyMeter:
         }
 
     def infos(self) -> list[dict[str, float | bool]]:
-        """:meth:`info` for every vehicle, in order."""
+        """:meth:`info` for every vehicle, in order (dict displays, as in :meth:`info`)."""
         battery = self.battery
         energy_wh = [joules / SECONDS_PER_HOUR for joules in self._energy_j.tolist()]
         columns = zip(
             self._power.tolist(), energy_wh, battery.soc.tolist(), battery.voltage.tolist(), battery.current.tolist(),
             battery.depleted.tolist(),
         )
-        return [dict(zip(INFO_KEYS, values)) for values in columns]
+        return [
+            {"power_w": power, "energy_wh": energy, "soc": soc, "voltage_v": voltage, "current_a": current, "depleted": depleted}
+            for power, energy, soc, voltage, current, depleted in columns
+        ]
 
     def describe(self) -> dict[str, Any]:
         """The energy recipe for a result file: model id/version/params, battery params and dt."""
