@@ -31,6 +31,14 @@ from formation_gym.envs.world.states import PACKED_WIDTH, STATE_FIELDS
 INFO_KEYS = ("power_w", "energy_wh", "soc", "voltage_v", "current_a", "depleted")
 
 
+def info_entries(
+    power_w: float, energy_wh: float, soc: float, voltage_v: float, current_a: float, depleted: bool
+) -> dict[str, float | bool]:
+    """One vehicle's energy ``info`` entries under :data:`INFO_KEYS` (a dict display: the fastest way to make
+    one per vehicle and step)."""
+    return {"power_w": power_w, "energy_wh": energy_wh, "soc": soc, "voltage_v": voltage_v, "current_a": current_a, "depleted": depleted}
+
+
 class RotorStates(Protocol):
     """The fields of the world's ``VehicleStates`` that the meter reads."""
 
@@ -166,29 +174,22 @@ class EnergyMeter:
 
     def info(self, vehicle: int) -> dict[str, float | bool]:
         """The ``info`` entries of one vehicle: power_w, energy_wh, soc, voltage_v, current_a, depleted
-        (:data:`INFO_KEYS`, in that order; spelled out as one dict display, the fastest way to build it)."""
+        (:data:`INFO_KEYS`, in that order)."""
         battery = self.battery
-        return {
-            "power_w": float(self._power[vehicle]),
-            "energy_wh": float(self._energy_j[vehicle]) / SECONDS_PER_HOUR,
-            "soc": float(battery.soc[vehicle]),
-            "voltage_v": float(battery.voltage[vehicle]),
-            "current_a": float(battery.current[vehicle]),
-            "depleted": bool(battery.depleted[vehicle]),
-        }
+        return info_entries(
+            float(self._power[vehicle]), float(self._energy_j[vehicle]) / SECONDS_PER_HOUR, float(battery.soc[vehicle]),
+            float(battery.voltage[vehicle]), float(battery.current[vehicle]), bool(battery.depleted[vehicle]),
+        )
 
     def infos(self) -> list[dict[str, float | bool]]:
-        """:meth:`info` for every vehicle, in order (dict displays, as in :meth:`info`)."""
+        """:meth:`info` for every vehicle, in order."""
         battery = self.battery
         energy_wh = [joules / SECONDS_PER_HOUR for joules in self._energy_j.tolist()]
         columns = zip(
             self._power.tolist(), energy_wh, battery.soc.tolist(), battery.voltage.tolist(), battery.current.tolist(),
             battery.depleted.tolist(),
         )
-        return [
-            {"power_w": power, "energy_wh": energy, "soc": soc, "voltage_v": voltage, "current_a": current, "depleted": depleted}
-            for power, energy, soc, voltage, current, depleted in columns
-        ]
+        return [info_entries(*values) for values in columns]
 
     def describe(self) -> dict[str, Any]:
         """The energy recipe for a result file: model id/version/params, battery params and dt."""

@@ -27,8 +27,6 @@ and P = ``collision_penalty``::
 
 from __future__ import annotations
 
-import math
-
 from collections.abc import Callable, Mapping
 from typing import Any
 

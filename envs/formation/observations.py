@@ -130,7 +130,7 @@ class FormationLayout:
         return self._bounds
 
     def box_space(self) -> spaces.Box:
-        low, high = self._bounds
+        low, high = self.bounds()
         return spaces.Box(low, high, dtype=np.float32)
 
     def writer(self, obstacles: tuple[Obstacle, ...]) -> FormationWriter:

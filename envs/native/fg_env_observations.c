@@ -402,7 +402,7 @@ static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *a
         PyErr_SetString(PyExc_RuntimeError, "the FormationWriter was not initialised");
         return NULL;
     }
-    Py_buffer out, features = {0}, nearest; /* nearest: the (2, N) distances */
+    Py_buffer out, features = {0}, measured; /* measured: the (2, N) distances written for info */
     StateInputs in;
     if (take_output(args[0], self->size, &out)) return NULL;
     if (out.shape[0] != self->count) {
@@ -415,9 +415,9 @@ static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *a
         return NULL;
     }
     int failed = self->feature_count > 0 && fg_get_doubles(args[6], self->count * self->feature_count, "features", &features);
-    if (!failed && PyObject_GetBuffer(args[7], &nearest, PyBUF_ND | PyBUF_FORMAT | PyBUF_WRITABLE) == 0) {
-        if (!fg_is_float64(&nearest) || nearest.len != 16 * self->count) {
-            PyBuffer_Release(&nearest);
+    if (!failed && PyObject_GetBuffer(args[7], &measured, PyBUF_ND | PyBUF_FORMAT | PyBUF_WRITABLE) == 0) {
+        if (!fg_is_float64(&measured) || measured.len != 16 * self->count) {
+            PyBuffer_Release(&measured);
             PyErr_Format(PyExc_TypeError, "distances must be a writable (2, %zd) float64 array", self->count);
             failed = 1;
         }
@@ -460,11 +460,11 @@ static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *a
         }
         store_clipped(row, self->size, self->low, self->high, (float *)out.buf + self->size * i);
         const double *offset = row + OWN_TARGET_OFFSET;
-        ((double *)nearest.buf)[i] = nearest_neighbour(self, i);
-        ((double *)nearest.buf)[self->count + i] = sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2]);
+        ((double *)measured.buf)[i] = nearest_neighbour(self, i);
+        ((double *)measured.buf)[self->count + i] = sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2]);
     }
     if (features.obj != NULL) PyBuffer_Release(&features);
-    PyBuffer_Release(&nearest);
+    PyBuffer_Release(&measured);
     release_inputs(&in);
     PyBuffer_Release(&out);
     Py_RETURN_NONE;
@@ -484,7 +484,7 @@ static void FormationWriter_dealloc(FormationWriter *self) {
 
 static PyMethodDef FormationWriter_methods[] = {
     {"write", (PyCFunction)(void (*)(void))FormationWriter_write, METH_FASTCALL,
-     "write(out, packed, target_position, target_velocity, soc, origin, features, nearest): formation observation rows into out."},
+     "write(out, packed, target_position, target_velocity, soc, origin, features, distances): formation observation rows into out."},
     {NULL, NULL, 0, NULL},
 };
 

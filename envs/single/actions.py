@@ -182,9 +182,10 @@ class ActionCodec:
 
     def command(self, action: np.ndarray, arm: ArmRequest = ArmRequest.KEEP, live: np.ndarray | None = None) -> None:
         """Check a normalised action of the N vehicles (N x k values, float32 or float64, in one array of any
-        shape or a list of N rows) and write it into the controller as one fresh packet per vehicle (per live vehicle if ``live``, (N,) bool, is
-        given: the others receive nothing). ``arm`` rides along in the packets (the envs send ARM with the
-        first action of an episode). Components within float32 rounding of [-1, 1] are clipped.
+        shape or a list of N rows) and write it into the controller as one fresh packet per vehicle (per live
+        vehicle if ``live``, (N,) bool, is given: the others receive nothing). ``arm`` rides along in the
+        packets (the envs send ARM with the first action of an episode). Components within float32 rounding
+        of [-1, 1] are clipped.
 
         Raises:
             NonFiniteInputError: On NaN or inf (nothing is written).
