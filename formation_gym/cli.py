@@ -16,19 +16,19 @@ from formation_gym.errors import FormationGymError
 
 #: ``formation-gym bench <name>`` -> "module:function" taking the parsed args and returning an exit code.
 BENCHES: dict[str, str] = {
-    "physics": "formation_gym.envs.world.bench:main",
-    "env": "formation_gym.envs.single.bench:main",
-    "firmware": "formation_gym.firmware.bench:main",
-    "planners": "formation_gym.planners.bench:main",
-    "multi": "formation_gym.envs.formation.bench:main",
-    "tick": "formation_gym.envs.bench_tick:main",
+    "physics": "formation_gym.apps.bench.physics:main",
+    "env": "formation_gym.apps.bench.env:main",
+    "firmware": "formation_gym.apps.bench.firmware:main",
+    "planners": "formation_gym.apps.bench.planners:main",
+    "multi": "formation_gym.apps.bench.multi:main",
+    "tick": "formation_gym.apps.bench.tick:main",
 }
 
 
 #: ``formation-gym energy <job>`` -> "module:function" taking the parsed args and returning an exit code.
 ENERGY: dict[str, str] = {
-    "hover": "formation_gym.envs.energy.hover:main",
-    "sweep": "formation_gym.envs.energy.sweep:main",
+    "hover": "formation_gym.apps.energy.hover:main",
+    "sweep": "formation_gym.apps.energy.sweep:main",
 }
 
 
@@ -83,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--vehicle", default="thesis_f450", help="shipped vehicle name or YAML path")
     demo.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
     demo.add_argument("--plot", type=Path, default=Path("formation_gym_demo.png"), help="where to write the plot")
-    demo.set_defaults(handler=lambda args: _load("formation_gym.demo:main")(args))
+    demo.set_defaults(handler=lambda args: _load("formation_gym.apps.demo:main")(args))
 
     train = verbs.add_parser("train", help="train a stable-baselines3 agent from a YAML config (baselines/configs/)")
     train.add_argument("config", type=Path, help="training config, e.g. baselines/configs/ppo_hover.yaml")

@@ -50,7 +50,7 @@ from formation_gym.envs.flight import build_stack, ticks_per_agent_step
 from formation_gym.envs.formation.observations import FormationLayout, FormationObservations, NeighbourMode
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
 from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome, collision_info, is_collision, on_ground, outcome_of
-from formation_gym.envs.rendering import aim_gui_camera, camera_frame, framing, require_display
+from formation_gym.envs.world.camera import aim_gui_camera, camera_frame, framing, require_display
 from formation_gym.envs.single.actions import ActionCodec, ActionType
 from formation_gym.envs.single.env import DEFAULT_AGENT_HZ
 from formation_gym.envs.single.observations import ObservationInputs

@@ -16,7 +16,7 @@ import numpy as np
 
 from formation_gym.envs.flight import build_stack, ticks_per_agent_step
 from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome, collision_info, is_collision, on_ground, outcome_of
-from formation_gym.envs.rendering import camera_frame, require_display
+from formation_gym.envs.world.camera import camera_frame, require_display
 from formation_gym.envs.single.actions import ActionCodec, ActionType
 from formation_gym.envs.single.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.single.tasks.base import Target, Task, distance

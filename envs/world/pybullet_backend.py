@@ -24,7 +24,7 @@ import weakref
 import numpy as np
 import pybullet
 
-from formation_gym.envs.rendering import require_display
+from formation_gym.envs.world.camera import require_display
 from formation_gym.envs.world.bullet_c_api import BulletCApi, lookup
 from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, SphereObstacle, WorldSpec
 from formation_gym.envs.world.states import CollisionKind
@@ -64,7 +64,7 @@ class PybulletBackend:
         gui: Open the pybullet GUI instead of the headless DIRECT mode.
 
     Raises:
-        ConfigError: ``gui`` without a display (see :func:`~formation_gym.envs.rendering.require_display`).
+        ConfigError: ``gui`` without a display (see :func:`~formation_gym.envs.world.camera.require_display`).
     """
 
     def __init__(

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.formation import formation_keep_v0, formation_swap_v0
-from formation_gym.envs.rendering import DISPLAY_VARIABLES
+from formation_gym.envs.world.camera import DISPLAY_VARIABLES
 from formation_gym.envs.world.pybullet_backend import connected_clients
 from formation_gym.errors import ConfigError, EnvClosedError
 

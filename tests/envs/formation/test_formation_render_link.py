@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from formation_gym.envs.formation import formation_swap_v0
-from formation_gym.envs.rendering import RENDER_HEIGHT, RENDER_WIDTH
+from formation_gym.envs.world.camera import RENDER_HEIGHT, RENDER_WIDTH
 from formation_gym.firmware import Mode, Status
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import formation_gym  # noqa: F401
-from formation_gym.envs.rendering import DISPLAY_VARIABLES
+from formation_gym.envs.world.camera import DISPLAY_VARIABLES
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.tasks.hover import HOLD_RADIUS_M, HoverTask
 from formation_gym.envs.world.pybullet_backend import connected_clients

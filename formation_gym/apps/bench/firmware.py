@@ -25,7 +25,7 @@ import statistics
 
 import numpy as np
 
-from formation_gym.benchmarking import BenchRecord, Better, emit, time_repeats
+from formation_gym.apps.bench.timing import BenchRecord, Better, emit, time_repeats
 from formation_gym.firmware.abi import ArmRequest, Mode
 from formation_gym.firmware.controller import FlightController
 from formation_gym.vehicles import load_vehicle

@@ -26,7 +26,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from formation_gym.benchmarking import BenchRecord, Better, emit, time_repeats
+from formation_gym.apps.bench.timing import BenchRecord, Better, emit, time_repeats
 from formation_gym.planners.min_derivative import DerivativeOrder, fit
 from formation_gym.planners.min_derivative_kkt import dense_kkt_coefficients
 from formation_gym.planners.min_derivative_planner import MinimumDerivativePlanner
@@ -107,5 +107,5 @@ def main(args: argparse.Namespace) -> int:
     """Run every case family with ``args.repeats`` repeats (fewer cases with ``args.quick``); exit code 0."""
     for cases in CASES:
         emit(cases(args.repeats, args.quick))
-    emit(importlib.import_module("formation_gym.planners.bench_optimal").records(args))  # helper B's OPT*/IRRT*/IRRTOPT* cases
+    emit(importlib.import_module("formation_gym.apps.bench.planners_optimal").records(args))  # the OPT*, IRRT* and IRRTOPT* cases
     return 0

@@ -4,7 +4,7 @@ Cases, each for N = 1, 4, 8 and 16 quads hovering 1 m apart in position hold
 (default world: ground on, effects off, ``"momentum"`` energy model):
 
 * ``limit_<N>quad``: raw ``stepSimulation()`` plus the minimal per-quad calls
-  (the reference of ``bench physics``, :class:`~formation_gym.envs.world.bench._RawClient`).
+  (the reference of ``bench physics``, :class:`~formation_gym.apps.bench.physics._RawClient`).
 * ``tick_<N>quad``: :meth:`FlightStack.run` of 10 ticks (one agent step at 25 Hz: firmware +
   world + energy, in the C tick loop) with the position-hold command refreshed before each run
   as an env does (else the failsafe lands the fleet after 5 s), ticks/s; ``ratio`` is ours / limit,
@@ -26,9 +26,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from formation_gym.benchmarking import Better, BenchRecord, emit, interleaved_rates, rate_samples
+from formation_gym.apps.bench.timing import Better, BenchRecord, emit, interleaved_rates, rate_samples
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
-from formation_gym.envs.world.bench import _RawClient
+from formation_gym.apps.bench.physics import _RawClient
 from formation_gym.firmware import ArmRequest, Mode
 from formation_gym.vehicles import load_vehicle
 

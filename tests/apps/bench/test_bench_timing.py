@@ -1,10 +1,10 @@
-"""Bench helpers (formation_gym/benchmarking.py): interleaved timing, the published-figure scaling and the bench worlds."""
+"""Bench helpers (formation_gym/apps/bench/timing.py): interleaved timing, the published-figure scaling and the bench worlds."""
 
 import gymnasium as gym
 import pytest
 
 import formation_gym  # noqa: F401  (registers the ids)
-from formation_gym.benchmarking import PUBLISHED_LIMIT_1QUAD, BenchWorld, interleaved_rates, published_scaled
+from formation_gym.apps.bench.timing import PUBLISHED_LIMIT_1QUAD, BenchWorld, interleaved_rates, published_scaled
 from formation_gym.envs.world import DEFAULT_EFFECTS
 
 

@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from formation_gym.benchmarking import BenchRecord, Better
+from formation_gym.apps.bench.timing import BenchRecord, Better
 from formation_gym.planners.base import make_planner
 from formation_gym.planners.optimal.budget import iteration_budget
 from formation_gym.planners.optimal.sampling import SamplingAlgorithm, plan_path

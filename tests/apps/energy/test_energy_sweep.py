@@ -8,7 +8,7 @@ import pytest
 
 from formation_gym import cli
 from formation_gym.errors import ConfigError
-from formation_gym.envs.energy.sweep import fly_sweep, parse_speeds
+from formation_gym.apps.energy.sweep import fly_sweep, parse_speeds
 
 SPEEDS = (0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0)
 KEYS = {"vehicle", "model", "model_version", "speed_mps", "ground_speed_mps", "mean_power_w", "mean_current_a",

@@ -9,8 +9,8 @@ import json
 
 import pytest
 
-from formation_gym.benchmarking import PUBLISHED_LIMIT_1QUAD
-from formation_gym.envs.single import bench
+from formation_gym.apps.bench.timing import PUBLISHED_LIMIT_1QUAD
+from formation_gym.apps.bench import env as bench
 
 
 @pytest.fixture(scope="module")

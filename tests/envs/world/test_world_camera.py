@@ -1,4 +1,4 @@
-"""The GUI guard of envs/rendering.py: a GUI that cannot open is refused before pybullet starts."""
+"""The GUI guard of envs/world/camera.py: a GUI that cannot open is refused before pybullet starts."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from formation_gym.envs.rendering import DISPLAY_VARIABLES, require_display
+from formation_gym.envs.world.camera import DISPLAY_VARIABLES, require_display
 from formation_gym.envs.world import World
 from formation_gym.errors import ConfigError
 

@@ -3,8 +3,8 @@
 One vehicle per speed, all in one world on parallel east-going lanes
 :data:`LANE_SPACING_M` apart (far beyond any wake or contact; the single-UAV
 default world has no downwash anyway), flown at
-:data:`~formation_gym.envs.energy.flights.HOVER_ALTITUDE` on the envs' flight
-stack (:mod:`~formation_gym.envs.energy.flights`: default effects, firmware,
+:data:`~formation_gym.apps.energy.flights.HOVER_ALTITUDE` on the envs' flight
+stack (:mod:`~formation_gym.apps.energy.flights`: default effects, firmware,
 energy meter). A hover reference (0 m/s) always flies with them.
 
 Each vehicle follows a trajectory-mode reference, refreshed every tick: it
@@ -36,7 +36,7 @@ import numpy as np
 from formation_gym.errors import ConfigError
 from formation_gym.firmware import ArmRequest, Mode, load_settings
 
-from formation_gym.envs.energy.flights import HOVER_ALTITUDE, check_status, energy_stack
+from formation_gym.apps.energy.flights import HOVER_ALTITUDE, check_status, energy_stack
 
 #: Ground speeds flown by default, m/s.
 DEFAULT_SPEEDS: tuple[float, ...] = tuple(float(speed) for speed in range(16))

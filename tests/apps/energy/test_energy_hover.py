@@ -10,7 +10,7 @@ import pytest
 from formation_gym import cli
 from formation_gym.vehicles import load_vehicle
 from formation_gym.envs.energy import Battery
-from formation_gym.envs.energy.hover import time_to_cutoff
+from formation_gym.apps.energy.hover import time_to_cutoff
 
 FLIGHT_S = "2.5"
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from formation_gym.envs import bench_tick
+from formation_gym.apps.bench import tick as bench_tick
 
 
 def test_a_fleet_prints_the_limit_the_tick_the_python_functions_and_the_c_api_gain():

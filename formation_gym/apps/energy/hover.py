@@ -1,9 +1,9 @@
 """``formation-gym energy hover``: fly one vehicle in a hover and report its power, current, rpm and endurance.
 
 The hover is flown, not computed, on the envs' flight stack in their default
-world (:mod:`~formation_gym.envs.energy.flights`): the C flight controller
+world (:mod:`~formation_gym.apps.energy.flights`): the C flight controller
 holds the vehicle in its position-hold mode at
-:data:`~formation_gym.envs.energy.flights.HOVER_ALTITUDE`, and the
+:data:`~formation_gym.apps.energy.flights.HOVER_ALTITUDE`, and the
 :class:`~formation_gym.envs.energy.meter.EnergyMeter` integrates every tick.
 After :data:`SETTLE_S` the figures are averaged over the rest of the flight.
 
@@ -31,7 +31,7 @@ from formation_gym.vehicles import VehicleParams
 from formation_gym.vehicles.powertrain import BatteryParams
 
 from formation_gym.envs.energy.battery import Battery
-from formation_gym.envs.energy.flights import HOVER_ALTITUDE, check_status, energy_stack
+from formation_gym.apps.energy.flights import HOVER_ALTITUDE, check_status, energy_stack
 from formation_gym.envs.energy.meter import EnergyMeter
 
 #: Flight time before the averaging starts (position-hold transient), s.

@@ -23,7 +23,7 @@ import functools
 import numpy as np
 import pybullet
 
-from formation_gym.benchmarking import Better, BenchRecord, emit, interleaved_rates, rate_samples, time_repeats
+from formation_gym.apps.bench.timing import Better, BenchRecord, emit, interleaved_rates, rate_samples, time_repeats
 from formation_gym.envs.world.spec import ALL_EFFECTS, WorldSpec
 from formation_gym.envs.world.urdf import vehicle_urdf_path
 from formation_gym.envs.world.world import DEFAULT_DT, World

@@ -2,7 +2,7 @@
 
 Cases, for each N, on ``formation_swap_v0`` (velocity actions, all zero: every UAV holds its
 start; firmware and energy meter in the loop, 25 Hz agent, 250 Hz controller), each flown in two
-worlds (:class:`~formation_gym.benchmarking.BenchWorld`), its name suffixed with the world ``<w>``:
+worlds (:class:`~formation_gym.apps.bench.timing.BenchWorld`), its name suffixed with the world ``<w>``:
 ``bare`` (``effects=()``, like gym-pybullet-drones' default physics, ``Physics.PYB``: no drag, ground
 effect or downwash) and ``default`` (the env as a user gets it: body drag, rotor drag, ground effect
 and downwash on):
@@ -18,7 +18,7 @@ and downwash on):
   2 / 4 / 8 drones; not measured for 16) and ``rtf_over_gpd``, our real-time factor over it;
   ``gpd_rtf_scaled`` is that figure scaled to this machine by the ratio of the raw pybullet limit for one
   quad (``limit_1quad_<N>uav``, timed interleaved with the fleet's cases) to the published machine's
-  (:func:`~formation_gym.benchmarking.published_scaled`), and ``rtf_over_gpd_scaled`` ours over it (the
+  (:func:`~formation_gym.apps.bench.timing.published_scaled`), and ``rtf_over_gpd_scaled`` ours over it (the
   issue's target is >= 2).
 * ``env_<N>uav_<w>_layer``: ``env_<N>uav_<w>`` with ``stack_<N>uav_<w>`` as the reference: its ``ratio``
   (env over stack) is the fraction of an env step spent in the flight stack.
@@ -32,10 +32,10 @@ import functools
 
 import numpy as np
 
-from formation_gym.benchmarking import BenchRecord, BenchWorld, emit, interleaved_rates, published_scaled
+from formation_gym.apps.bench.timing import BenchRecord, BenchWorld, emit, interleaved_rates, published_scaled
 from formation_gym.envs.formation import formation_swap_v0
 from formation_gym.envs.formation.base import FormationEnv
-from formation_gym.envs.world.bench import _RawClient
+from formation_gym.apps.bench.physics import _RawClient
 from formation_gym.vehicles import load_vehicle
 
 BENCH = "multi"

@@ -1,6 +1,6 @@
 """``formation-gym bench env``: Hover-v0 throughput, real-time factor and reset time.
 
-Every env case is flown in two worlds (:class:`~formation_gym.benchmarking.BenchWorld`), its name suffixed
+Every env case is flown in two worlds (:class:`~formation_gym.apps.bench.timing.BenchWorld`), its name suffixed
 with the world: ``bare`` (``effects=()``, like gym-pybullet-drones' default physics) and
 ``default`` (the env as a user gets it: body drag, rotor drag and ground effect on). The flight stack,
 firmware and energy are always on. For each world ``<w>``:
@@ -25,7 +25,7 @@ per-quad calls) at the 250 Hz tick, as a real-time factor. All rate cases are ti
 (Panerati et al., IROS 2021; timed on the project's 2-core reference machine: 4,532 env steps/s at
 30 Hz, RTF 151; its default physics, ``Physics.PYB``, has no drag),
 ``gpd_rtf_scaled``, that figure scaled to this machine by the ratio of the measured limit to the
-published machine's (:func:`~formation_gym.benchmarking.published_scaled`), and ``rtf_over_gpd_scaled``,
+published machine's (:func:`~formation_gym.apps.bench.timing.published_scaled`), and ``rtf_over_gpd_scaled``,
 ours over it (the issue's target is 2).
 """
 
@@ -40,7 +40,7 @@ import gymnasium as gym
 import numpy as np
 
 import formation_gym  # noqa: F401  (registers the ids)
-from formation_gym.benchmarking import (
+from formation_gym.apps.bench.timing import (
     BenchRecord,
     BenchWorld,
     Better,
@@ -50,7 +50,7 @@ from formation_gym.benchmarking import (
     time_repeats,
 )
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.world.bench import _RawClient
+from formation_gym.apps.bench.physics import _RawClient
 from formation_gym.vehicles import load_vehicle
 
 BENCH = "env"

@@ -1,4 +1,4 @@
-"""Camera frames from a pybullet client, shared by the single-UAV and formation envs.
+"""Camera frames from a pybullet client (the world's view), shared by the single-UAV and formation envs.
 
 An orbit camera (fixed yaw and pitch about a target point, world ENU) rendered by pybullet's
 headless TinyRenderer into an (H, W, 3) uint8 RGB array (:func:`camera_frame`), the same camera

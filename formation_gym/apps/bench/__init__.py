@@ -1,0 +1,1 @@
+"""``formation-gym bench <what>``: one module per benchmark, timed with the helpers of :mod:`.timing`."""
