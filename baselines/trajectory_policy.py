@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from formation_gym.envs.single.actions import ActionCodec, ActionType
+from formation_gym.envs.actions import ActionCodec, ActionType
 from formation_gym.errors import ConfigError
 from formation_gym.planners.trajectory import Trajectory
 

@@ -206,7 +206,7 @@ class _Recorder:
     the completion (time and per-vehicle energy at the completion tick) from the final step's info."""
 
     def __init__(self, core: Any) -> None:
-        from formation_gym.envs.single.actions import ActionType
+        from formation_gym.envs.actions import ActionType
 
         self.stack = core.stack
         self.codec = core.codec

@@ -8,8 +8,9 @@ import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
 from formation_gym.envs.formation.observations import Feature, row_norms
-from formation_gym.envs.formation.tasks import FormationStart, FormationTask, TaskView, Verdict, check_positive
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.task import Start
+from formation_gym.envs.formation.tasks import FormationTask, TaskView, Verdict, check_positive
+from formation_gym.envs.actions import Arena
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 from formation_gym.errors import ConfigError
@@ -136,12 +137,12 @@ class KeepTask(FormationTask):
         speeds[0] = velocity
         return slots, speeds
 
-    def reset(self, rng: np.random.Generator) -> FormationStart:
+    def reset(self, rng: np.random.Generator) -> Start:
         self._error_sum = np.zeros(self.num_agents)
         self._steps = 0
         position, _, heading = self.reference(0.0)
         positions = position + self.offsets @ _yaw_rotation(heading).T
-        return FormationStart(positions=positions, yaws=np.full(self.num_agents, heading))
+        return Start(positions=positions, yaws=np.full(self.num_agents, heading))
 
     def view(self, time_s: float, states: VehicleStates) -> TaskView:
         targets, velocities = self._targets(time_s, states)
@@ -173,7 +174,7 @@ class KeepTask(FormationTask):
         return {**super().describe(), "shape": self.shape.value, "spacing_m": self.spacing_m, "route": self.route.tolist()}
 
 
-class FormationKeepEnv(FormationEnv):
+class FormationKeepEnv(FormationEnv, task=KeepTask):
     """## Description
     Fly a waypoint route holding a formation shape (leader-follower). A virtual reference moves along
     the route at ``speed_m_s``; ``uav_0``, the leader, tracks it; follower i holds the slot
@@ -233,18 +234,6 @@ class FormationKeepEnv(FormationEnv):
         (0.12, None, True)
         >>> env.close()
     """
-
-    def __init__(
-        self,
-        num_agents: int = 3,
-        shape: str = FormationShape.WEDGE.value,
-        spacing_m: float = 2.0,
-        route: tuple[tuple[float, float, float], ...] = DEFAULT_ROUTE,
-        speed_m_s: float = 1.5,
-        acceptance_radius_m: float = 0.5,
-        **kwargs,
-    ) -> None:
-        super().__init__(KeepTask(num_agents, shape, spacing_m, route, speed_m_s, acceptance_radius_m), **kwargs)
 
 
 raw_env = FormationKeepEnv

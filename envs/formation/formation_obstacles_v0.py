@@ -113,7 +113,7 @@ class ObstacleSwapTask(SwapTask):
         return {**super().describe(), "layout": self.layout.value, "obstacles": len(self.obstacles), "field_seed": self.field_seed}
 
 
-class FormationObstaclesEnv(FormationEnv):
+class FormationObstaclesEnv(FormationEnv, task=ObstacleSwapTask):
     """## Description
     The position swap of ``formation_swap_v0`` among static obstacles (thesis ch. 7: formation plus
     static obstacles). Layout ``pillar`` (default): one cylinder of radius 1 m on the circle centre,
@@ -168,24 +168,6 @@ class FormationObstaclesEnv(FormationEnv):
         (0.12, None, [])
         >>> env.close()
     """
-
-    def __init__(
-        self,
-        num_agents: int = 2,
-        radius_m: float = 5.0,
-        altitude_m: float = 2.0,
-        acceptance_radius_m: float = 0.5,
-        start_jitter_m: float = 0.0,
-        layout: str = ObstacleLayout.PILLAR.value,
-        n_obstacles: int = 4,
-        field_seed: int = 0,
-        clearance_m: float = 1.0,
-        **kwargs,
-    ) -> None:
-        task = ObstacleSwapTask(
-            num_agents, radius_m, altitude_m, acceptance_radius_m, start_jitter_m, layout, n_obstacles, field_seed, clearance_m
-        )
-        super().__init__(task, **kwargs)
 
 
 raw_env = FormationObstaclesEnv

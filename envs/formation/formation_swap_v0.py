@@ -8,17 +8,17 @@ import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
 from formation_gym.envs.formation.observations import Feature, row_norms
+from formation_gym.envs.task import Start
 from formation_gym.envs.formation.tasks import (
     SUCCESS_BONUS,
     Approach,
-    FormationStart,
     FormationTask,
     TaskView,
     Verdict,
     agent_mask,
     check_positive,
 )
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.actions import Arena
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 from formation_gym.errors import ConfigError
@@ -81,14 +81,14 @@ class SwapTask(FormationTask):
         x, y, _ = self.centre
         return Arena((x - reach, y - reach, 0.0), (x + reach, y + reach, self.altitude_m + ARENA_HEADROOM_M))
 
-    def reset(self, rng: np.random.Generator) -> FormationStart:
+    def reset(self, rng: np.random.Generator) -> Start:
         jitter = rng.uniform(-self.start_jitter_m, self.start_jitter_m, size=(self.num_agents, 2)) if self.start_jitter_m else 0.0
         positions = self.starts.copy()
         positions[:, :2] += jitter
         distance = row_norms(self.goals - positions)
         self._approach.rebase(distance)
         self._initial_distance = np.maximum(distance, self.acceptance_radius_m).tolist()
-        return FormationStart(positions=positions, yaws=np.zeros(self.num_agents))
+        return Start(positions=positions, yaws=np.zeros(self.num_agents))
 
     def links_lost(self, time_s: float) -> np.ndarray:
         if time_s < self.link_loss_time_s - 1e-9:
@@ -141,7 +141,7 @@ def _unit_share(value: float) -> float:
     return 0.0 if value < 0.0 else (1.0 if value > 1.0 else value)
 
 
-class FormationSwapEnv(FormationEnv):
+class FormationSwapEnv(FormationEnv, task=SwapTask):
     """## Description
     N UAVs evenly spaced on a circle exchange positions: each flies to the antipodal point. For N = 2
     it is the thesis's formation case (thesis ch. 7): UAVs at (0, 0) and (10, 0) m, 2 m up, swap.
@@ -213,22 +213,6 @@ class FormationSwapEnv(FormationEnv):
         (0.12, None, 10.0)
         >>> env.close()
     """
-
-    def __init__(
-        self,
-        num_agents: int = 2,
-        radius_m: float = 5.0,
-        altitude_m: float = 2.0,
-        acceptance_radius_m: float = 0.5,
-        start_jitter_m: float = 0.0,
-        link_loss_agents: tuple[int, ...] = (),
-        link_loss_time_s: float = 1.0,
-        **kwargs,
-    ) -> None:
-        task = SwapTask(
-            num_agents, radius_m, altitude_m, acceptance_radius_m, start_jitter_m, link_loss_agents, link_loss_time_s
-        )
-        super().__init__(task, **kwargs)
 
 
 raw_env = FormationSwapEnv

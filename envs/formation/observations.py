@@ -1,7 +1,7 @@
 """The observation of one formation agent: its single-UAV vector, its neighbours, its task features.
 
 Composition, not a copy: the first block is exactly the single-UAV layout
-(:class:`~formation_gym.envs.single.observations.ObservationLayout`, 32 values
+(:class:`~formation_gym.envs.observations.ObservationLayout`, 32 values
 with the defaults), the target being the agent's own target in the task.
 Then S neighbour slots of 8 values, then the task's features (F values).
 
@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 from gymnasium import spaces
 
-from formation_gym.envs.single.observations import (
+from formation_gym.envs.observations import (
     POSITION_LIMIT_M,
     VELOCITY_LIMIT_M_S,
     ObservationInputs,

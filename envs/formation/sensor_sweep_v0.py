@@ -6,17 +6,17 @@ import numpy as np
 
 from formation_gym.envs.formation.base import FormationEnv, module_functions
 from formation_gym.envs.formation.observations import Feature, row_norms
+from formation_gym.envs.task import Start
 from formation_gym.envs.formation.tasks import (
     SUCCESS_BONUS,
     Approach,
-    FormationStart,
     FormationTask,
     TaskView,
     Verdict,
     check_positive,
 )
-from formation_gym.envs.single.actions import Arena
-from formation_gym.envs.single.observations import POSITION_LIMIT_M
+from formation_gym.envs.actions import Arena
+from formation_gym.envs.observations import POSITION_LIMIT_M
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 from formation_gym.errors import ConfigError
@@ -85,13 +85,13 @@ class SweepTask(FormationTask):
         half = max(self.field_size_m / 2.0, float(np.abs(self.pads[:, 1]).max())) + ARENA_PADDING_M
         return Arena((-ARENA_PADDING_M, -half, 0.0), (FIELD_OFFSET_M + self.field_size_m + ARENA_PADDING_M, half, self.altitude_m + ARENA_HEADROOM_M))
 
-    def reset(self, rng: np.random.Generator) -> FormationStart:
+    def reset(self, rng: np.random.Generator) -> Start:
         size = self.field_size_m
         xy = rng.uniform((FIELD_OFFSET_M, -size / 2.0), (FIELD_OFFSET_M + size, size / 2.0), size=(self.n_sensors, 2))
         self.sensors = np.column_stack([xy, np.zeros(self.n_sensors)])
         self.uploaded_s = np.zeros(self.n_sensors)
         self._last_time_s = 0.0
-        return FormationStart(positions=self.pads.copy(), yaws=np.zeros(self.num_agents))
+        return Start(positions=self.pads.copy(), yaws=np.zeros(self.num_agents))
 
     @property
     def complete(self) -> np.ndarray:
@@ -164,7 +164,7 @@ class SweepTask(FormationTask):
         }
 
 
-class SensorSweepEnv(FormationEnv):
+class SensorSweepEnv(FormationEnv, task=SweepTask):
     """## Description
     The thesis's motivating mission (thesis ch. 1): n ground sensors on farmland, each with a radio
     of limited range. The formation takes off from its home pads, passes within range of every
@@ -228,23 +228,6 @@ class SensorSweepEnv(FormationEnv):
         (0.12, None, 0.0)
         >>> env.close()
     """
-
-    def __init__(
-        self,
-        num_agents: int = 3,
-        n_sensors: int = 8,
-        field_size_m: float = 30.0,
-        radio_range_m: float = 4.0,
-        upload_time_s: float = 0.5,
-        altitude_m: float = 3.0,
-        pad_spacing_m: float = 2.0,
-        acceptance_radius_m: float = 1.0,
-        **kwargs,
-    ) -> None:
-        task = SweepTask(
-            num_agents, n_sensors, field_size_m, radio_range_m, upload_time_s, altitude_m, pad_spacing_m, acceptance_radius_m
-        )
-        super().__init__(task, **kwargs)
 
 
 raw_env = SensorSweepEnv

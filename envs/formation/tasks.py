@@ -1,32 +1,26 @@
-"""What a formation task adds to the shared ParallelEnv: starts, targets, features, reward and success.
+"""What a formation task adds to the one Task base: every agent's target, features and reward, and team success.
 
-A task is a small object over N vehicles; arrays are (N, ...) in agent
-order ("uav_0" is row 0). :class:`~formation_gym.envs.formation.base.FormationEnv`
-composes it with the flight stack, the action codec and the observation layout.
-Call order per episode: :meth:`FormationTask.reset`, :meth:`FormationTask.view`;
-then per agent step :meth:`FormationTask.links_lost` (before the actions are sent),
-:meth:`FormationTask.evaluate`, :meth:`FormationTask.view`.
-
-Completion is resolved to the controller tick: :meth:`FormationTask.evaluate` gets
-the :class:`~formation_gym.envs.tick_trace.TickTrace` of the agent step just flown
-and, on the step the team succeeds, names the tick of that step at which the
-team's condition first held (:attr:`Verdict.completion_tick`); the env reports the
-time and every agent's energy at that tick.
+A :class:`FormationTask` is a :class:`~formation_gym.envs.task.Task` of N >= 2
+vehicles; arrays are (N, ...) in agent order ("uav_0" is row 0).
+:class:`~formation_gym.envs.formation.base.FormationEnv` flies it on the env
+core and shows the agents :meth:`FormationTask.view` (after each reset and each
+agent step). Its :meth:`~formation_gym.envs.task.Task.evaluate` returns a
+:class:`Verdict`, whose completion tick is the first tick of the step at which
+the team's condition held; the env reports the time and every agent's energy there.
 """
 
 from __future__ import annotations
 
 import abc
-import dataclasses
 from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
 
 from formation_gym.envs.formation.observations import Feature
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TickTrace
-from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
+from formation_gym.envs.world import CollisionEvent, VehicleStates
 from formation_gym.errors import ConfigError
 from formation_gym.numbers import is_finite_real
 
@@ -68,14 +62,6 @@ def agent_mask(field: str, indices: object, num_agents: int) -> np.ndarray:
     mask = np.zeros(num_agents, dtype=bool)
     mask[chosen] = True
     return mask
-
-
-@dataclasses.dataclass(frozen=True)
-class FormationStart:
-    """Initial poses: positions (N, 3) m, world ENU, and yaws (N,) rad; every vehicle starts at rest."""
-
-    positions: np.ndarray
-    yaws: np.ndarray
 
 
 class TaskView(NamedTuple):
@@ -133,36 +119,19 @@ def _floats(values: np.ndarray | Sequence[float]) -> list[float]:
     return values.tolist() if isinstance(values, np.ndarray) else list(values)
 
 
-class FormationTask(abc.ABC):
-    """One mission for a formation of N vehicles.
+class FormationTask(Task):
+    """One mission for a formation of N >= 2 vehicles; the time limit defaults to 30 s.
 
     Attributes:
-        num_agents: N.
-        time_limit_s: Episode truncation time, s.
-        gains: Controller gain set ("line" or "spiral", thesis Table 4.2).
-        origin: Home, the origin of observed positions, world ENU m.
         features: The task's feature blocks (their values come in :attr:`TaskView.features`).
     """
 
     time_limit_s: float = 30.0
-    gains: str = "line"
     features: tuple[Feature, ...] = ()
 
     def __init__(self, num_agents: int) -> None:
         self.num_agents = check_num_agents(num_agents)
         self.origin = np.zeros(3)
-
-    @abc.abstractmethod
-    def world_spec(self) -> WorldSpec:
-        """Obstacles and wind of the task's world (the env adds the effects)."""
-
-    @abc.abstractmethod
-    def arena(self) -> Arena:
-        """The box position actions address; a vehicle leaving it (with a margin) ends the episode."""
-
-    @abc.abstractmethod
-    def reset(self, rng: np.random.Generator) -> FormationStart:
-        """Start a new episode; draw any randomness from ``rng``."""
 
     @abc.abstractmethod
     def view(self, time_s: float, states: VehicleStates) -> TaskView:
@@ -172,13 +141,7 @@ class FormationTask(abc.ABC):
     def evaluate(
         self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None = None
     ) -> Verdict:
-        """Rewards, success and progress after an agent step; ``trace`` holds its ticks (``states`` is its last
-        tick's), from which a successful step names its completion tick."""
-
-    def links_lost(self, time_s: float) -> np.ndarray:
-        """(N,) bool: whose radio uplink is down at ``time_s`` (s since reset); their actions are then not
-        received (default: every link up)."""
-        return np.zeros(self.num_agents, dtype=bool)
+        """Rewards, success and progress after an agent step (see :meth:`Task.evaluate`)."""
 
     def describe(self) -> dict[str, object]:
         """JSON-ready description for result files."""

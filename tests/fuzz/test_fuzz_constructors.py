@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 import formation_gym  # noqa: F401 (registers the env ids)
 from formation_gym.envs.formation import formation_keep_v0, formation_obstacles_v0, formation_swap_v0, sensor_sweep_v0
-from formation_gym.envs.single.actions import ActionType
+from formation_gym.envs.actions import ActionType
 
 #: Values of no documented type.
 GARBAGE = st.one_of(

@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, heading, tracking_reward, wrap_angle
+from formation_gym.envs.single.task import SingleTask, Target, TaskStep, heading, tracking_reward, wrap_angle
+from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 from formation_gym.errors import ConfigError
@@ -42,7 +43,7 @@ def _argument(field: str, value: object, bounds: tuple[float, float], unit: str)
     return float(value)
 
 
-class HoverTask(Task):
+class HoverTask(SingleTask):
     """Take off from rest on the ground to ``height`` while yawing to ``yaw``, then hold.
 
     Success: within 0.1 m and 0.1 rad of the target, slower than 0.2 m/s, for 1 s. The hold is checked at
@@ -78,7 +79,7 @@ class HoverTask(Task):
     def reset(self, rng: np.random.Generator) -> Start:
         self._entry_s = None
         self._last_time_s = 0.0
-        return Start(position=np.zeros(3), yaw=0.0)
+        return Start.single(np.zeros(3), 0.0)
 
     def target(self, time_s: float, states: VehicleStates) -> Target:
         return self._target
@@ -127,7 +128,7 @@ class HoverTask(Task):
         return TaskStep(reward, True, progress, error, tick)
 
 
-class HoverEnv(SingleUAVEnv):
+class HoverEnv(SingleUAVEnv, task=HoverTask):
     """## Description
     The thesis take-off test (thesis ch. 4, manoeuvre (4.3)): from rest on the ground, climb to
     2.2 m while yawing to 1 rad, then hold, flown through the C flight controller.
@@ -183,6 +184,3 @@ class HoverEnv(SingleUAVEnv):
         (0.12, None, None, True)
         >>> env.close()
     """
-
-    def __init__(self, height: float = 2.2, yaw: float = 1.0, **kwargs) -> None:
-        super().__init__(HoverTask(height, yaw), **kwargs)

@@ -30,7 +30,22 @@ def obstacle_mission(field: str, n_obstacles: int, field_seed: int) -> Mission:
     raise ConfigError("field", field, 'must be "thesis", "thesis_jitter" or "random"')
 
 
-class ObstaclesEnv(SingleUAVEnv):
+class ObstacleFieldTask(RouteTask):
+    """The route of an obstacle field's mission (:func:`obstacle_mission`), truncated :data:`TIME_SLACK_S` after
+    the scenario's horizon T.
+
+    Args:
+        field: "thesis", "thesis_jitter" or "random".
+        n_obstacles: Obstacles of a random field.
+        field_seed: Seed of the jittered or random field (an integer >= 0).
+    """
+
+    def __init__(self, field: str = "thesis", n_obstacles: int = 5, field_seed: int = 0) -> None:
+        super().__init__(obstacle_mission(field, n_obstacles, field_seed))
+        self.time_limit_s = self.mission.time_limit_s + TIME_SLACK_S
+
+
+class ObstaclesEnv(SingleUAVEnv, task=ObstacleFieldTask):
     """## Description
     Fly from start to goal at constant altitude around obstacles. ``field="thesis"``: the
     chapter-7 scenario, start (0, 0) hovering at 2 m, goal (5, 10), box x in [2, 3], y in [5, 6],
@@ -77,8 +92,3 @@ class ObstaclesEnv(SingleUAVEnv):
         (0.12, None, 11.18)
         >>> env.close()
     """
-
-    def __init__(self, field: str = "thesis", n_obstacles: int = 5, field_seed: int = 0, **kwargs) -> None:
-        task = RouteTask(obstacle_mission(field, n_obstacles, field_seed))
-        task.time_limit_s = task.mission.time_limit_s + TIME_SLACK_S
-        super().__init__(task, **kwargs)

@@ -22,10 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from formation_gym.envs.missions import Mission
+from formation_gym.envs.missions import Mission, load_mission
 from formation_gym.envs.outcome import on_ground
-from formation_gym.envs.single.actions import Arena
-from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, distance, norm
+from formation_gym.envs.actions import Arena
+from formation_gym.envs.single.task import SingleTask, Target, TaskStep, distance, norm
+from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, CollisionKind, VehicleStates, WorldSpec
 
@@ -47,14 +48,15 @@ POINT_BONUS = 1.0
 SUCCESS_BONUS = 5.0
 
 
-class RouteTask(Task):
+class RouteTask(SingleTask):
     """Fly a mission's route point by point (see the module docstring).
 
     Args:
-        mission: The mission (its world, time limit and route).
+        mission: The mission (its world, time limit and route), or a shipped mission's name or a mission file.
     """
 
-    def __init__(self, mission: Mission) -> None:
+    def __init__(self, mission: str | Mission = "wp3") -> None:
+        mission = mission if isinstance(mission, Mission) else load_mission(mission)
         self.mission = mission
         self.route = mission.route_enu()
         self._points = self.route.tolist()
@@ -84,7 +86,7 @@ class RouteTask(Task):
         self.next_index = 1
         self._distance = distance(self._points[1], self._points[0])
         self._landed = False
-        return Start(position=self.route[0].copy(), yaw=0.0)
+        return Start.single(self.route[0], 0.0)
 
     def target(self, time_s: float, states: VehicleStates) -> Target:
         point = self.route[min(self.next_index, len(self.route) - 1)]

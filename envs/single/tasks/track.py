@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.references import LINE_SEGMENT_S, LINE_WAYPOINTS, REFERENCES, SPIRAL_PERIOD_S, ReferenceName
-from formation_gym.envs.single.tasks.base import Start, Target, Task, TaskStep, distance, heading, tracking_reward, wrap_angle
+from formation_gym.envs.single.task import SingleTask, Target, TaskStep, distance, heading, tracking_reward, wrap_angle
+from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
 from formation_gym.errors import ConfigError
@@ -16,7 +17,7 @@ FINAL_RADIUS_M = 0.1
 SPIRAL_TURNS = 2
 
 
-class TrackTask(Task):
+class TrackTask(SingleTask):
     """Follow a reference; success once the reference has ended and the vehicle is within 0.1 m of its end
     (complete at the first controller tick at which both held).
 
@@ -44,7 +45,7 @@ class TrackTask(Task):
 
     def reset(self, rng: np.random.Generator) -> Start:
         start = self.function(0.0)
-        return Start(position=start.position, yaw=start.yaw)
+        return Start.single(start.position, start.yaw)
 
     def target(self, time_s: float, states: VehicleStates) -> Target:
         point = self.function(min(time_s, self.duration_s))
@@ -73,7 +74,7 @@ class TrackTask(Task):
         return {**super().describe(), "reference": self.reference.value}
 
 
-class TrackEnv(SingleUAVEnv):
+class TrackEnv(SingleUAVEnv, task=TrackTask):
     """## Description
     Follow the thesis reference line(t) (the take-off and two horizontal manoeuvres joined by
     minimum-jerk segments, 12 s) or spiral(t) (a climbing helix of radius 1 m, 2 turns of 10 s),
@@ -118,6 +119,3 @@ class TrackEnv(SingleUAVEnv):
         (0.12, 0.006, True, None)
         >>> env.close()
     """
-
-    def __init__(self, reference: str = "line", **kwargs) -> None:
-        super().__init__(TrackTask(reference), **kwargs)

@@ -6,19 +6,25 @@ import math
 
 import numpy as np
 
-from formation_gym.envs.missions import Mission, load_mission
+from formation_gym.envs.missions import Mission
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.single.tasks.base import Start, TaskStep
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.single.task import TaskStep
+from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.tasks.route import ARENA_PADDING_M, SUCCESS_BONUS, RouteTask
+from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, CollisionKind, VehicleStates
 
 #: The link is lost once the vehicle has passed a route point drawn uniformly from this share of the route.
 LINK_LOSS_WINDOW = (0.3, 0.7)
 
+#: :meth:`LinkLossTask.links_lost` of the one vehicle, before and after the loss (read-only).
+LINK_UP, LINK_DOWN = np.zeros(1, dtype=bool), np.ones(1, dtype=bool)
+LINK_UP.setflags(write=False)
+LINK_DOWN.setflags(write=False)
 
-class WaypointsEnv(SingleUAVEnv):
+
+class WaypointsEnv(SingleUAVEnv, task=RouteTask):
     """## Description
     A GPS waypoint mission of the thesis (§6): ``wp3`` (3 waypoints then Return To Home, the
     flight of Fig. 5.12), ``wp4``, ``wp5`` (4 m altitude), ``wp6`` (a ~180 deg reversal at each
@@ -66,10 +72,6 @@ class WaypointsEnv(SingleUAVEnv):
         >>> env.close()
     """
 
-    def __init__(self, mission: str | Mission = "wp3", **kwargs) -> None:
-        loaded = mission if isinstance(mission, Mission) else load_mission(mission)
-        super().__init__(RouteTask(loaded), **kwargs)
-
 
 class LinkLossTask(RouteTask):
     """A route task whose radio link drops once the vehicle passes a seeded route point; the
@@ -77,7 +79,7 @@ class LinkLossTask(RouteTask):
     ``home_radius_m`` of home after the loss (reaching the route's end does not end the episode);
     complete at the first controller tick of the final step at which the vehicle was landed there."""
 
-    def __init__(self, mission: Mission, home_radius_m: float = 2.0) -> None:
+    def __init__(self, mission: str | Mission = "wp4", home_radius_m: float = 2.0) -> None:
         super().__init__(mission)
         self.home_radius_m = home_radius_m
         self.loss_after_point = 1
@@ -91,8 +93,8 @@ class LinkLossTask(RouteTask):
         self._lost = False
         return start
 
-    def links_lost(self, time_s: float) -> bool:
-        return self._lost
+    def links_lost(self, time_s: float) -> np.ndarray:
+        return LINK_DOWN if self._lost else LINK_UP
 
     def arena(self) -> Arena:
         """The route's arena, raised to hold the firmware's RTH climb (home + the mission's RTH altitude)."""
@@ -128,7 +130,7 @@ class LinkLossTask(RouteTask):
         return {**super().describe(), "home_radius_m": self.home_radius_m}
 
 
-class ReturnToHomeEnv(SingleUAVEnv):
+class ReturnToHomeEnv(SingleUAVEnv, task=LinkLossTask):
     """## Description
     The radio link is lost during a mission (thesis §6: Return To Home triggers on link loss):
     the agent flies the mission's route until it passes a seeded route point between 30 % and
@@ -173,7 +175,3 @@ class ReturnToHomeEnv(SingleUAVEnv):
         (0.12, None, None, True)
         >>> env.close()
     """
-
-    def __init__(self, mission: str | Mission = "wp4", home_radius_m: float = 2.0, **kwargs) -> None:
-        loaded = mission if isinstance(mission, Mission) else load_mission(mission)
-        super().__init__(LinkLossTask(loaded, home_radius_m), **kwargs)

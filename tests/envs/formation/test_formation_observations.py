@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.formation.observations import SLOT_SIZE, Feature, FormationLayout, NeighbourMode, row_norms
-from formation_gym.envs.single.observations import ObservationInputs
+from formation_gym.envs.observations import ObservationInputs
 from formation_gym.envs.world.spec import BoxObstacle
 from formation_gym.errors import ConfigError
 

@@ -14,8 +14,8 @@ import pytest
 
 import formation_gym
 from formation_gym.envs.single import env as single_env
-from formation_gym.envs.single.actions import ActionType
-from formation_gym.envs.single.observations import ObservationLayout
+from formation_gym.envs.actions import ActionType
+from formation_gym.envs.observations import ObservationLayout
 from formation_gym.registration import SINGLE_UAV_TASKS
 
 README = Path(formation_gym.envs.single.__file__).parent / "README.md"

@@ -12,7 +12,7 @@ import pytest
 import formation_gym  # noqa: F401
 from formation_gym.baselines.trajectory_policy import TrajectoryPolicy
 from formation_gym.envs.missions import load_mission
-from formation_gym.envs.single.tasks.base import heading, wrap_angle
+from formation_gym.envs.single.task import heading, wrap_angle
 from formation_gym.envs.single.tasks.hover import HOLD_RADIUS_M, HOLD_SPEED_M_S, HOLD_TIME_S, HOLD_YAW_RAD, HoverTask
 from formation_gym.envs.single.tasks.route import LANDED_SPEED_M_S, RouteTask
 from formation_gym.envs.tick_trace import TickTrace

@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import formation_gym  # noqa: F401
-from formation_gym.envs.single.actions import ActionType
+from formation_gym.envs.actions import ActionType
 from formation_gym.registration import SINGLE_UAV_TASKS
 
 TASK_IDS = sorted(SINGLE_UAV_TASKS)

@@ -20,11 +20,11 @@ from formation_gym.vehicles import load_vehicle
 HOLD = np.zeros(4, dtype=np.float32)
 
 
-def _landed_hover() -> SingleUAVEnv:
+def _landed_hover(**options) -> SingleUAVEnv:
     """A hover target within the hold radius of the vehicle resting on the ground: holding still (zero velocity
     commands) succeeds after the 1 s hold."""
     rest_m = 0.5 * load_vehicle().airframe.collision_height
-    return SingleUAVEnv(HoverTask(height=rest_m + 0.5 * HOLD_RADIUS_M, yaw=0.0))
+    return SingleUAVEnv(HoverTask(height=rest_m + 0.5 * HOLD_RADIUS_M, yaw=0.0), **options)
 
 
 def _step_to_the_end(env) -> tuple[bool, bool, dict]:
@@ -56,9 +56,7 @@ def test_a_closed_env_refuses_every_call_and_leaves_the_env_on_its_client_id_alo
 
 @pytest.mark.parametrize("end", ["terminated", "truncated"])
 def test_stepping_after_the_end_needs_a_reset(end):
-    env = _landed_hover()
-    if end == "truncated":
-        env.task.time_limit_s = 3 / env.agent_hz
+    env = _landed_hover(time_limit_s=3 / 25) if end == "truncated" else _landed_hover()
     try:
         env.reset(seed=0)
         terminated, truncated, info = _step_to_the_end(env)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from formation_gym.envs.single.actions import ActionCodec, ActionStatus, ActionType, Arena
+from formation_gym.envs.actions import ActionCodec, ActionStatus, ActionType, Arena
 from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.firmware import ArmRequest, FlightController, Mode
 from formation_gym.vehicles import load_vehicle

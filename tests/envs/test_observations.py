@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from formation_gym.envs.single.observations import ObservationInputs, ObservationLayout
+from formation_gym.envs.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, SphereObstacle
 
 LAYOUT = ObservationLayout()

@@ -1,15 +1,12 @@
-"""What a single-UAV task adds to the shared env: start, target, reward and success.
+"""What a single-UAV task adds to the one Task base: the target the agent sees and a scalar verdict.
 
-A task is a small object; :class:`~formation_gym.envs.single.env.SingleUAVEnv`
-composes it with the flight stack, the action codec and the observation
-layout. The task never touches pybullet or the firmware directly except
-through :meth:`Task.prepare_controller` (e.g. to upload an on-board mission).
-
-Completion is resolved to the controller tick: :meth:`Task.evaluate` gets the
-:class:`~formation_gym.envs.tick_trace.TickTrace` of the agent step just flown
-and, on the step it declares success, names the tick of that step at which its
-condition first held (:attr:`TaskStep.completion_tick`); the env reports the
-time and energy at that tick.
+A :class:`SingleTask` is a :class:`~formation_gym.envs.task.Task` of one
+vehicle; :class:`~formation_gym.envs.single.env.SingleUAVEnv` flies it on the
+env core and shows the agent :meth:`SingleTask.target`. The task never touches
+pybullet or the firmware directly except through
+:meth:`~formation_gym.envs.task.Task.prepare_controller` (e.g. to upload an
+on-board mission). Its :meth:`~formation_gym.envs.task.Task.evaluate` returns a
+:class:`TaskStep`.
 """
 
 from __future__ import annotations
@@ -22,10 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from formation_gym.envs.single.actions import Arena
+from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TickTrace
-from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
-from formation_gym.firmware import FlightController
+from formation_gym.envs.world import CollisionEvent, VehicleStates
 
 
 @dataclasses.dataclass(frozen=True)
@@ -54,14 +50,6 @@ class TaskStep(NamedTuple):
     progress: float
     tracking_error_m: float
     completion_tick: int | None = None
-
-
-@dataclasses.dataclass(frozen=True)
-class Start:
-    """Initial pose: position m (world ENU) and yaw rad; the vehicle starts at rest."""
-
-    position: np.ndarray
-    yaw: float
 
 
 def tracking_reward(error_m: float, yaw_error_rad: float) -> float:
@@ -94,30 +82,8 @@ def distance(a: Sequence[float], b: Sequence[float]) -> float:
     return norm((a[0] - b[0], a[1] - b[1], a[2] - b[2]))
 
 
-class Task(abc.ABC):
-    """One mission for one vehicle.
-
-    Attributes:
-        time_limit_s: Episode truncation time, s.
-        gains: Controller gain set the task is flown with ("line" or "spiral").
-        origin: Home, the origin of observed positions, world ENU m.
-    """
-
-    time_limit_s: float = 20.0
-    gains: str = "line"
-    origin: np.ndarray = np.zeros(3)
-
-    @abc.abstractmethod
-    def world_spec(self) -> WorldSpec:
-        """Obstacles and wind of the task's world (the env adds the effects it was made with)."""
-
-    @abc.abstractmethod
-    def arena(self) -> Arena:
-        """The box position actions address; leaving it (with a margin) ends the episode."""
-
-    @abc.abstractmethod
-    def reset(self, rng: np.random.Generator) -> Start:
-        """Start a new episode; draw any randomness from ``rng``."""
+class SingleTask(Task):
+    """One mission for one vehicle (N = 1); the time limit defaults to 20 s."""
 
     @abc.abstractmethod
     def target(self, time_s: float, states: VehicleStates) -> Target:
@@ -127,16 +93,4 @@ class Task(abc.ABC):
     def evaluate(
         self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None = None
     ) -> TaskStep:
-        """Reward, success and progress after an agent step; ``trace`` holds its ticks (``states`` is its last
-        tick's), from which a successful step names its completion tick."""
-
-    def prepare_controller(self, controller: FlightController) -> None:
-        """Hook run after the firmware reset and arming (default: nothing)."""
-
-    def links_lost(self, time_s: float) -> bool:
-        """Whether the radio link is down at ``time_s`` (agent commands are then not received)."""
-        return False
-
-    def describe(self) -> dict[str, object]:
-        """JSON-ready description for result files."""
-        return {"task": type(self).__name__, "time_limit_s": self.time_limit_s, "gains": self.gains}
+        """Reward, success, progress and tracking error after an agent step (see :meth:`Task.evaluate`)."""
