@@ -26,6 +26,7 @@ if one is set, after ``max_steps`` agent steps).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Iterable, Mapping
 from typing import Any, NamedTuple
 
@@ -40,6 +41,7 @@ from formation_gym.envs.world import AeroEffect, Backend, CollisionEvent, Vehicl
 from formation_gym.envs.world.camera import require_display
 from formation_gym.errors import ConfigError
 from formation_gym.firmware import ArmRequest
+from formation_gym.firmware.abi import ABI_VERSION
 from formation_gym.numbers import is_finite_real
 
 #: Default agent rate, Hz (the thesis updated its reference every 40 ms).
@@ -183,6 +185,16 @@ class FlightCore:
         self._arena_low: list[float] = []
         self._arena_high: list[float] = []
 
+    @functools.cached_property
+    def horizon_steps(self) -> int:
+        """Agent steps of an episode that runs to truncation: the time limit at the agent rate (or ``max_steps``,
+        if set and sooner), counted as :meth:`advance` counts time."""
+        step_s, time_s, steps = self.ticks_per_step * self.stack.dt, 0.0, 0
+        while time_s < self.time_limit_s - TIME_LIMIT_SLACK_S and (self.max_steps is None or steps < self.max_steps):
+            time_s += step_s
+            steps += 1
+        return steps
+
     def reset(self, rng: np.random.Generator) -> VehicleStates:
         """A new episode: the task's start, the firmware at power-on (armed by the first delivered action)."""
         self.require_open("reset()")
@@ -267,6 +279,10 @@ class FlightCore:
         if result.outcome is not Outcome.SUCCESS:
             return None
         return self.stack.trace.completion(result.verdict.completion_tick, self.time_s)
+
+    def describe(self) -> dict[str, Any]:
+        """What is flown, as plain data for result files: the task, the energy recipe and the controller ABI."""
+        return {"task": self.task.describe(), "energy": self.stack.meter.describe(), "controller_abi": ABI_VERSION}
 
     def close(self) -> None:
         self.stack.close()

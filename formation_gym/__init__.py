@@ -2,10 +2,13 @@
 
 Importing this package is cheap: it does not import pybullet. Environments are
 registered with Gymnasium under the ``formation_gym/`` namespace by string
-entry points, e.g. ``gym.make("formation_gym/Hover-v0")``.
+entry points, e.g. ``gym.make("formation_gym/Hover-v0")``; the formation envs by
+id through :func:`make_parallel` (PettingZoo parallel API) and :func:`make_aec`.
 """
 
-from formation_gym.registration import register_envs
+from formation_gym.registration import make_aec, make_parallel, register_envs
+
+__all__ = ["make_aec", "make_parallel"]
 
 __version__ = "0.1.0"
 

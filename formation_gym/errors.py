@@ -169,6 +169,10 @@ class UnknownBaselineError(ConfigError):
     """No baseline is registered under the requested name; the reason lists the known names."""
 
 
+class UnknownEnvError(ConfigError):
+    """No env is registered under the requested id; the reason lists the known ids."""
+
+
 class TrajectoryError(ConfigError):
     """A trajectory was built from inconsistent arrays (shapes, breakpoints, time step)."""
 
@@ -225,6 +229,38 @@ class FirmwareStateError(FirmwareError, ConfigError):
 
     ``field`` is the dotted path in ``fg_state``, e.g. ``"mission.index"`` (``"blob"`` for its size).
     """
+
+
+class CLibraryError(FormationGymError):
+    """One of the package's C libraries (the firmware, the world or the energy kernel) cannot be used: its file
+    is missing or not loadable, it lacks a function Python declares, or it reports another ABI version, struct
+    size or row width than Python's mirrors of it (a stale build, or C and Python edited out of step).
+
+    Args:
+        library: Which library, e.g. ``"world kernel"``.
+        path: Its file.
+        problem: What is wrong, ending with the fix (the rebuild command).
+        item: What was checked, e.g. ``"sizeof(fgw_model)"`` (the C query ``fgw_model_size()``), or None.
+        expected: What Python declares for ``item``, or None.
+        found: What the library reports for ``item``, or None.
+    """
+
+    def __init__(self, library: str, path: str, problem: str, item: str | None = None, expected: Any = None,
+                 found: Any = None) -> None:
+        self.library = library
+        self.path = path
+        self.problem = problem
+        self.item = item
+        self.expected = expected
+        self.found = found
+        super().__init__(f"{library} {path}: {problem}")
+
+    def __reduce__(self) -> tuple[type, tuple[Any, ...]]:
+        return type(self), (self.library, self.path, self.problem, self.item, self.expected, self.found)
+
+
+class FirmwareLibraryError(CLibraryError, FirmwareError):
+    """The flight controller's library cannot be used (:class:`CLibraryError`); also a :class:`FirmwareError`."""
 
 
 class SuiteFileError(ConfigError):

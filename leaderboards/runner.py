@@ -10,11 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import importlib
 import math
-import pkgutil
 import platform
-import re
 import shlex
 import time
 from importlib import metadata
@@ -27,14 +24,10 @@ from formation_gym.leaderboards.results import Entry, ResultRow, row_id
 from formation_gym.leaderboards.suite import SeedSet, TaskKind, TaskRef, sha256_json
 
 from formation_gym.errors import ConfigError
+from formation_gym.registration import FORMATION_ENVS, SINGLE_UAV_TASKS, make_parallel
 
 #: Distributions whose versions every row records.
 RECORDED_PACKAGES = ("formation_gym", "numpy", "scipy", "pybullet", "gymnasium", "pettingzoo", "cvxpy", "ompl")
-
-#: The project's Gymnasium ids start with this (``formation_gym.registration``).
-GYM_NAMESPACE = "formation_gym/"
-#: The name of a formation task module in ``formation_gym.envs.formation`` (PettingZoo's ``<name>_v<version>``).
-FORMATION_MODULE = re.compile(r"[a-z_]+_v\d+")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -144,20 +137,13 @@ def file_sha256(path: Path) -> str:
 
 
 def gym_tasks() -> frozenset[str]:
-    """The project's Gymnasium ids: those in the registry under :data:`GYM_NAMESPACE` once formation_gym is imported."""
-    import gymnasium as gym
-
-    import formation_gym  # noqa: F401  (registers the ids)
-
-    return frozenset(env_id for env_id in gym.registry if env_id.startswith(GYM_NAMESPACE))
+    """The project's Gymnasium ids (:data:`~formation_gym.registration.SINGLE_UAV_TASKS`)."""
+    return frozenset(SINGLE_UAV_TASKS)
 
 
 def formation_tasks() -> frozenset[str]:
-    """The formation task modules of ``formation_gym.envs.formation``, listed (not imported) from the package."""
-    from formation_gym.envs import formation
-
-    return frozenset(info.name for info in pkgutil.iter_modules(formation.__path__)
-                     if not info.ispkg and FORMATION_MODULE.fullmatch(info.name))
+    """The project's formation envs: their ids and their modules' names (:data:`~formation_gym.registration.FORMATION_ENVS`)."""
+    return frozenset(FORMATION_ENVS) | frozenset(FORMATION_ENVS.values())
 
 
 def check_task(task: TaskRef) -> None:
@@ -172,22 +158,26 @@ def check_task(task: TaskRef) -> None:
 
 
 def make_env(task: TaskRef, env_kwargs: dict[str, Any]) -> Any:
-    """The env of ``task`` (checked by :func:`check_task`): a Gymnasium env or a formation ParallelEnv."""
+    """The env of ``task`` (checked by :func:`check_task`), made through the registries: a Gymnasium env or a
+    formation ParallelEnv."""
     check_task(task)
     if task.kind is TaskKind.GYM:
         import gymnasium as gym
 
+        import formation_gym  # noqa: F401  (registers the ids)
+
         return gym.make(gym.registry[task.name], disable_env_checker=True, **env_kwargs)
-    return importlib.import_module(f"formation_gym.envs.formation.{task.name}").parallel_env(**env_kwargs)
+    return make_parallel(task.name, **env_kwargs)
 
 
 def describe_env(task: TaskRef, env: Any) -> dict[str, Any]:
-    """What was flown, as the env describes it: task (mission hash included), energy model, controller ABI."""
-    from formation_gym.firmware.abi import ABI_VERSION
-
+    """What was flown, as the env describes it (:meth:`~formation_gym.envs.single.env.SingleUAVEnv.describe`):
+    task (mission hash included), energy model, controller ABI."""
     core = env.unwrapped if task.kind is TaskKind.GYM else env
-    described = core.task.describe() if task.kind is TaskKind.GYM else {"module": task.name, "task": type(core.task).__name__}
-    return {"task": described, "energy": core.stack.meter.describe(), "controller_abi": ABI_VERSION}
+    described = core.describe()
+    if task.kind is TaskKind.FORMATION:
+        described["task"] = {"module": task.name, "task": described["task"]["task"]}
+    return described
 
 
 def package_versions() -> dict[str, str]:
@@ -280,7 +270,7 @@ def fly(task: TaskRef, env: Any, policy: Any, seed: int) -> Episode:
         if done:
             break
     outcome = info[agents[0]]["episode_outcome"] if parallel else info["outcome"]
-    energy_model = core.stack.meter.describe()["model"]["id"]
+    energy_model = core.describe()["energy"]["model"]["id"]
     return recorder.episode(str(outcome), energy_model, float(policy.planning_time_s), compute)
 
 

@@ -6,8 +6,6 @@ policy's spaces from the env it was trained on rather than from the checkpoint.
 
 from __future__ import annotations
 
-import importlib
-import re
 from typing import Any
 
 import gymnasium as gym
@@ -15,31 +13,23 @@ import gymnasium as gym
 import formation_gym  # noqa: F401  (registers the env ids)
 from formation_gym.baselines.rl.config import TrainConfig
 from formation_gym.errors import ConfigError
-
-#: The package of the formation task modules, and the form of their names (PettingZoo's ``<name>_v<version>``).
-FORMATION_PACKAGE = "formation_gym.envs.formation"
-FORMATION_MODULE = re.compile(r"[a-z_]+_v\d+")
+from formation_gym.registration import FORMATION_ENVS, SINGLE_UAV_TASKS, make_parallel
 
 
 def make_env(config: TrainConfig) -> Any:
-    """One env of the config: a registered Gymnasium env, or a formation ParallelEnv.
+    """One env of the config, made through the registries: a single-UAV Gymnasium env, or a formation ParallelEnv.
 
-    The id is looked up, never imported: ``gym.make("module:Env-v0")`` would import ``module``, and
-    a checkpoint's sidecar names the env it is loaded with.
+    The id is looked up in the project's tables, never imported: ``gym.make("module:Env-v0")`` would import
+    ``module``, and a checkpoint's sidecar names the env it is loaded with.
 
     Raises:
-        ConfigError: ``env_id`` is neither a registered Gymnasium id nor a formation module.
+        ConfigError: ``env_id`` is neither a single-UAV id nor a formation id (or module).
     """
     if config.is_formation:
-        if FORMATION_MODULE.fullmatch(config.env_id) is None:
-            raise ConfigError("env_id", config.env_id, "not a formation module name such as formation_swap_v0", config.source)
-        try:
-            module = importlib.import_module(f"{FORMATION_PACKAGE}.{config.env_id}")
-        except ModuleNotFoundError:
-            raise ConfigError("env_id", config.env_id, f"no such module in {FORMATION_PACKAGE}", config.source) from None
-        return module.parallel_env(**config.env_kwargs)
-    if config.env_id not in gym.registry:
-        raise ConfigError("env_id", config.env_id, "not a registered Gymnasium id", config.source)
+        return make_parallel(config.env_id, **config.env_kwargs)
+    if config.env_id not in SINGLE_UAV_TASKS:
+        known = sorted([*SINGLE_UAV_TASKS, *FORMATION_ENVS])
+        raise ConfigError("env_id", config.env_id, f"not one of the project's env ids: {known}", config.source)
     return gym.make(gym.registry[config.env_id], **config.env_kwargs)
 
 

@@ -208,6 +208,10 @@ class FormationEnv(ParallelEnv):
     def close(self) -> None:
         self.core.close()
 
+    def describe(self) -> dict[str, Any]:
+        """What this env flies, as plain data (:meth:`FlightCore.describe <formation_gym.envs.core.FlightCore.describe>`)."""
+        return self.core.describe()
+
     # ------------------------------------------------------------------ internals
     def _action_rows(self, actions: dict[str, np.ndarray]) -> list[np.ndarray]:
         """The actions of the live agents in agent order.

@@ -133,6 +133,10 @@ class SingleUAVEnv(gym.Env):
     def close(self) -> None:
         self.core.close()
 
+    def describe(self) -> dict[str, Any]:
+        """What this env flies, as plain data (:meth:`FlightCore.describe <formation_gym.envs.core.FlightCore.describe>`)."""
+        return self.core.describe()
+
     @property
     def current_target(self) -> Target:
         """The task's target for the coming step (position m, velocity m/s, yaw rad)."""
