@@ -63,6 +63,7 @@ def bind_task(env_class: type, task_class: type[Task], kind_init: Callable[..., 
     task_names = frozenset(parameter.name for parameter in task_parameters)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self._remember(args, kwargs)
         task_kwargs = {name: kwargs.pop(name) for name in task_names & kwargs.keys()}
         kind_init(self, task_class(*args, **task_kwargs), **kwargs)
 

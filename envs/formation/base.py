@@ -20,7 +20,8 @@ empty and ``step`` raises :class:`gymnasium.error.ResetNeeded` until the next
 ``reset``. After ``close()``, every ``step``, ``reset`` and ``render`` raises
 :class:`~formation_gym.errors.EnvClosedError`. ``max_cycles`` (PettingZoo's
 convention) truncates the episode after that many steps, if the time limit has
-not already.
+not already. The env pickles by its constructor arguments and generator state
+(:mod:`~formation_gym.envs.pickling`).
 
 Reward of agent i per step, with r the task rewards (N,), w = ``team_weight``
 and P = ``collision_penalty``::
@@ -45,6 +46,7 @@ from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, FlightCore, 
 from formation_gym.envs.formation.observations import FormationLayout, FormationObservations, NeighbourMode
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
 from formation_gym.envs.observations import ObservationInputs
+from formation_gym.envs.pickling import ConstructorArguments
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, VehicleStates
 from formation_gym.envs.world.camera import aim_gui_camera, camera_frame, framing
@@ -54,7 +56,7 @@ from formation_gym.errors import ConfigError
 PENALISED = (Outcome.COLLISION, Outcome.CRASH)
 
 
-class FormationEnv(ParallelEnv):
+class FormationEnv(ConstructorArguments, ParallelEnv):
     """A formation task (see each task module's env card for its targets, reward and success).
 
     Args:
@@ -95,6 +97,10 @@ class FormationEnv(ParallelEnv):
         max_cycles: int | None = None,
         **options: Any,
     ) -> None:
+        self._remember((task,), {
+            "observation_mode": observation_mode, "neighbours": neighbours, "comm_range_m": comm_range_m,
+            "team_weight": team_weight, "collision_penalty": collision_penalty, "max_cycles": max_cycles, **options,
+        })
         mode = enum_option(NeighbourMode, "observation_mode", observation_mode)
         if not number_in(team_weight, 0.0, 1.0):
             raise ConfigError("team_weight", team_weight, "must be a number in [0, 1]")

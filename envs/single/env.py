@@ -16,6 +16,7 @@ import numpy as np
 from formation_gym.envs.arguments import bind_task, describe_options, flight_options
 from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, FlightCore, StepResult
 from formation_gym.envs.observations import ObservationInputs, ObservationLayout
+from formation_gym.envs.pickling import ConstructorArguments
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.single.task import SingleTask, Target, distance
 from formation_gym.envs.world import DEFAULT_EFFECTS
@@ -25,7 +26,7 @@ from formation_gym.envs.world.camera import camera_frame
 CAMERA_DISTANCE_M = 4.0
 
 
-class SingleUAVEnv(gym.Env):
+class SingleUAVEnv(ConstructorArguments, gym.Env):
     """A single-UAV task (see each task's env card for its target, reward and success).
 
     Args:
@@ -46,6 +47,7 @@ class SingleUAVEnv(gym.Env):
     After a step that terminated or truncated the episode, ``step`` raises
     :class:`gymnasium.error.ResetNeeded` until the next ``reset``; after :meth:`close`, every ``step``,
     ``reset``, ``render`` and :attr:`current_target` raises :class:`~formation_gym.errors.EnvClosedError`.
+    The env pickles by its constructor arguments and generator state (:mod:`~formation_gym.envs.pickling`).
 
     Action space: ``Box(-1, 1, (k,), float32)``, per component as in the action table of
     ``envs/single/README.md`` (section "Action table"). Observation space: ``Box((32,), float32)`` (or a
@@ -78,6 +80,7 @@ class SingleUAVEnv(gym.Env):
             bind_task(cls, task, SingleUAVEnv.__init__)
 
     def __init__(self, task: SingleTask, *, dict_observation: bool = False, **options: Any) -> None:
+        self._remember((task,), {"dict_observation": dict_observation, **options})
         self.core = core = FlightCore(task, flight_options(type(self).__name__, options), DEFAULT_EFFECTS)
         self.task, self.stack, self.codec = task, core.stack, core.codec
         self.action_type, self.agent_hz, self.ticks_per_step = core.action_type, core.agent_hz, core.ticks_per_step
