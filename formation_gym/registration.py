@@ -3,7 +3,7 @@
 Both are tables of strings, so registering imports nothing heavy (no pybullet).
 
 * Single-UAV ids are registered with Gymnasium: ``gym.make("formation_gym/Hover-v0")``. Each id's entry
-  point (:mod:`formation_gym.envs.entry_points`) wraps the env in Gymnasium's ``TimeLimit`` at the horizon of
+  point (:mod:`formation_gym.envs.single.tasks.entry_points`) wraps the env in Gymnasium's ``TimeLimit`` at the horizon of
   the env actually built (its time limit at its agent rate), so ``env.spec.max_episode_steps`` gives the
   horizon for any arguments (a mission, ``agent_hz``, ``time_limit_s``), and the wrapper truncates at the step
   the env itself truncates at. (A count fixed in the registry would cut a longer mission short.)
@@ -26,11 +26,11 @@ NAMESPACE = "formation_gym"
 
 #: Single-UAV id -> entry point. Bump the version suffix when dynamics, reward or spaces change.
 SINGLE_UAV_TASKS: dict[str, str] = {
-    "formation_gym/Hover-v0": "formation_gym.envs.entry_points:hover",
-    "formation_gym/Track-v0": "formation_gym.envs.entry_points:track",
-    "formation_gym/Waypoints-v0": "formation_gym.envs.entry_points:waypoints",
-    "formation_gym/ReturnToHome-v0": "formation_gym.envs.entry_points:return_to_home",
-    "formation_gym/Obstacles-v0": "formation_gym.envs.entry_points:obstacles",
+    "formation_gym/Hover-v0": "formation_gym.envs.single.tasks.entry_points:hover",
+    "formation_gym/Track-v0": "formation_gym.envs.single.tasks.entry_points:track",
+    "formation_gym/Waypoints-v0": "formation_gym.envs.single.tasks.entry_points:waypoints",
+    "formation_gym/ReturnToHome-v0": "formation_gym.envs.single.tasks.entry_points:return_to_home",
+    "formation_gym/Obstacles-v0": "formation_gym.envs.single.tasks.entry_points:obstacles",
 }
 
 #: Formation id -> its module in ``formation_gym.envs.formation`` (PettingZoo's ``<name>_v<version>``).
