@@ -4,12 +4,19 @@
    ``leaderboards/`` are installed as subpackages of ``formation_gym``.
 2. The C flight controller in ``firmware/src`` is compiled into a plain shared
    library (no Python C-API) that :mod:`formation_gym.firmware` loads with ctypes;
-   the world's per-tick kernel in ``envs/world/src`` and the energy meter's in
-   ``envs/energy/src`` likewise, for :mod:`formation_gym.envs.world.kernel` and
+   the energy meter's per-tick kernel in ``envs/energy/src`` likewise, for
    :mod:`formation_gym.envs.energy.kernel`.
 3. Two CPython extension modules: the world's tick loop over pybullet
-   (``envs/world/loop``) and the envs' per-step arithmetic (``envs/native``: actions
-   into packets, states into observations).
+   (``envs/world/loop``) together with the world's per-substep kernel
+   (``envs/world/src``), which :mod:`formation_gym.envs.world.kernel` opens with
+   ctypes from that same binary (each C source is compiled once); and the envs'
+   per-step arithmetic (``envs/native``: actions into packets, states into
+   observations).
+
+Every C target includes ``formation_gym/include`` (``fg_boundary.h``: the export
+marker, the state-row layout, the tick loop's hook types) and is compiled with
+hidden visibility, so a library exports only the functions its headers mark
+``FG_API`` (and an extension its ``PyInit_`` function).
 """
 
 from __future__ import annotations
@@ -56,49 +63,49 @@ class BuildCTypes(build_ext):
         return super().get_ext_filename(fullname)
 
 
-#: Bit-identical results across builds: no fused multiply-add contraction, no fast-math.
-C_FLAGS = ["-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra"] if os.name != "nt" else []
+#: Bit-identical results across builds: no fused multiply-add contraction, no fast-math. Hidden visibility:
+#: only what a header marks FG_API (formation_gym/include/fg_boundary.h) is exported.
+C_FLAGS = (
+    ["-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-fvisibility=hidden"]
+    if os.name != "nt"
+    else []
+)
+LIBRARIES = ["m"] if os.name != "nt" else []
+
+#: The header every C target shares (fg_boundary.h).
+SHARED_INCLUDE = "formation_gym/include"
 
 
-def ctypes_library(name: str, folder: str) -> list[Extension]:
-    """The plain shared library ``name`` built from ``folder/src/*.c`` (none when there are no sources)."""
-    sources = sorted(str(path.relative_to(ROOT)) for path in (ROOT / folder / "src").glob("*.c"))
-    if not sources:
-        return []
-    return [
-        CTypesExtension(
-            name,
-            sources=sources,
-            include_dirs=[f"{folder}/src"],
-            extra_compile_args=C_FLAGS,
-            libraries=["m"] if os.name != "nt" else [],
-        )
-    ]
+def files(folder: str, pattern: str) -> list[str]:
+    """The files of ``folder`` (relative to the repository root) matching ``pattern``, sorted."""
+    return sorted(str(path.relative_to(ROOT)) for path in (ROOT / folder).glob(pattern))
+
+
+def c_target(kind: type[Extension], name: str, sources: list[str], folders: list[str]) -> Extension:
+    """An extension of ``kind`` from ``sources`` that includes ``folders`` and the shared header, and is
+    rebuilt when any of their headers changes."""
+    include_dirs = [*folders, SHARED_INCLUDE]
+    depends = [header for folder in include_dirs for header in files(folder, "*.h")]
+    return kind(name, sources=sources, include_dirs=include_dirs, depends=depends, extra_compile_args=C_FLAGS,
+                libraries=LIBRARIES)
+
+
+def ctypes_library(name: str, folder: str) -> Extension:
+    """The plain shared library ``name`` built from ``folder/src/*.c``."""
+    return c_target(CTypesExtension, name, files(f"{folder}/src", "*.c"), [f"{folder}/src"])
 
 
 packages, package_dir = discover_packages()
 setup(
     packages=packages,
     package_dir=package_dir,
-    ext_modules=ctypes_library("formation_gym.firmware.fgfirmware", "firmware")
-    + ctypes_library("formation_gym.envs.world.fgworld", "envs/world")
-    + ctypes_library("formation_gym.envs.energy.fgenergy", "envs/energy")
-    + [
-        Extension(
-            "formation_gym.envs.world._bullet_loop",
-            sources=["envs/world/loop/fg_bullet_loop.c", "envs/world/src/fg_world.c"],
-            include_dirs=["envs/world/src"],
-            extra_compile_args=C_FLAGS,
-            libraries=["m"] if os.name != "nt" else [],
-        ),
-        Extension(
-            "formation_gym.envs.native._env_step",
-            sources=sorted(str(path.relative_to(ROOT)) for path in (ROOT / "envs/native").glob("*.c")),
-            include_dirs=["envs/native"],
-            depends=["envs/native/fg_env_step.h"],
-            extra_compile_args=C_FLAGS,
-            libraries=["m"] if os.name != "nt" else [],
-        ),
+    ext_modules=[
+        ctypes_library("formation_gym.firmware.fgfirmware", "firmware"),
+        ctypes_library("formation_gym.envs.energy.fgenergy", "envs/energy"),
+        # The world kernel (fg_world.c) lives in the loop's binary only; kernel.py opens it with ctypes.
+        c_target(Extension, "formation_gym.envs.world._bullet_loop",
+                 ["envs/world/loop/fg_bullet_loop.c", *files("envs/world/src", "*.c")], ["envs/world/src"]),
+        c_target(Extension, "formation_gym.envs.native._env_step", files("envs/native", "*.c"), ["envs/native"]),
     ],
     cmdclass={"build_ext": BuildCTypes},
 )

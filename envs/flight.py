@@ -39,7 +39,7 @@ from formation_gym.envs.world.states import PACKED_WIDTH
 from formation_gym.errors import ConfigError
 from formation_gym.firmware import FlightController, FlightSettings, GainSet, Status
 from formation_gym.firmware.library import load_library as load_firmware
-from formation_gym.native import function_address
+from formation_gym.c_libraries import function_address
 from formation_gym.vehicles import VehicleParams, load_vehicle
 
 

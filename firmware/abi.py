@@ -413,7 +413,8 @@ def state_field_value(state: State, field: StateField) -> object:
     return _plain(value)
 
 
-#: Mirror struct -> name of the C function reporting its size.
+#: Mirror struct -> name of the C function reporting its size (every Structure above that crosses the boundary
+#: by itself; Reference, Path, Mission, Rth, Link and Detector are checked as parts of State).
 MIRRORED_STRUCTS: dict[type[ctypes.Structure], str] = {
     State: "fg_state_size",
     Params: "fg_params_size",
@@ -421,6 +422,7 @@ MIRRORED_STRUCTS: dict[type[ctypes.Structure], str] = {
     Command: "fg_command_size",
     Output: "fg_output_size",
     Waypoint: "fg_waypoint_size",
+    Batch: "fg_batch_size",
 }
 
 

@@ -2,8 +2,10 @@
 
 The library is compiled from ``firmware/src/*.c`` by ``pip install`` (setup.py).
 :func:`load_library` checks ``fg_abi_version()`` and every mirrored struct size
-before any call is made, and declares each function's argument and result
-types once, so calls cost no per-call type inference.
+(:data:`.abi.MIRRORED_STRUCTS`) before any call is made, and declares each
+function's argument and result types once, so calls cost no per-call type
+inference (through :func:`formation_gym.c_libraries.open_c_library`, as for the
+package's other C libraries).
 """
 
 from __future__ import annotations
@@ -12,8 +14,8 @@ import ctypes
 import functools
 from pathlib import Path
 
-from formation_gym.errors import FirmwareError
-from formation_gym.native import REBUILD_HINT, library_path, load_declared
+from formation_gym.c_libraries import CLibrary, library_path, open_c_library
+from formation_gym.errors import FirmwareLibraryError
 from formation_gym.firmware import abi
 
 #: Where setup.py puts the library (beside this module).
@@ -21,15 +23,10 @@ LIBRARY_PATH = library_path(__file__, "fgfirmware")
 
 
 _P = ctypes.c_void_p
+#: The functions Python calls (the loader declares the ABI version and struct-size queries too).
 _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
-    "fg_abi_version": (ctypes.c_uint32, []),
     "fg_instance_size": (ctypes.c_size_t, []),
     "fg_state_size": (ctypes.c_size_t, []),
-    "fg_params_size": (ctypes.c_size_t, []),
-    "fg_vehicle_state_size": (ctypes.c_size_t, []),
-    "fg_command_size": (ctypes.c_size_t, []),
-    "fg_output_size": (ctypes.c_size_t, []),
-    "fg_waypoint_size": (ctypes.c_size_t, []),
     "fg_params_first_invalid": (ctypes.c_int32, [ctypes.POINTER(abi.Params)]),
     "fg_init": (ctypes.c_int32, [_P, ctypes.POINTER(abi.Params)]),
     "fg_reset": (ctypes.c_int32, [_P]),
@@ -43,25 +40,27 @@ _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
 }
 
 
+def describe() -> CLibrary:
+    """The library as Python declares it, from :mod:`.abi` as it stands now."""
+    return CLibrary(
+        name="flight controller library",
+        prefix="fg",
+        mirror=abi.__name__,
+        abi_version=abi.ABI_VERSION,
+        struct_sizes=abi.MIRRORED_STRUCTS,
+        signatures=_SIGNATURES,
+        error=FirmwareLibraryError,
+    )
+
+
 def open_library(path: Path) -> ctypes.CDLL:
     """Load the library at ``path``, declare its functions and check its ABI.
 
     Raises:
-        FirmwareError: The file is missing or not loadable, a function is
-            missing, or the ABI version or a struct size differs from :mod:`.abi`.
+        FirmwareLibraryError: (a :class:`~formation_gym.errors.FirmwareError`) The file is missing or not
+            loadable, a function is missing, or the ABI version or a struct size differs from :mod:`.abi`.
     """
-    library = load_declared(path, _SIGNATURES, FirmwareError, "flight controller library")
-    version = library.fg_abi_version()
-    if version != abi.ABI_VERSION:
-        raise FirmwareError(f"{path} has ABI version {version}, the Python side expects {abi.ABI_VERSION}; {REBUILD_HINT}")
-    for struct, size_function in abi.MIRRORED_STRUCTS.items():
-        c_size = getattr(library, size_function)()
-        if c_size != ctypes.sizeof(struct):
-            raise FirmwareError(
-                f"{path}: sizeof({struct.__name__}) is {c_size} bytes in C but {ctypes.sizeof(struct)} in "
-                f"formation_gym.firmware.abi; the two sides are out of step; {REBUILD_HINT}"
-            )
-    return library
+    return open_c_library(path, describe())
 
 
 @functools.cache

@@ -1,11 +1,13 @@
-"""Loading ``libfgenergy.so``, the meter's per-tick arithmetic in C (``envs/energy/src/fg_energy.c``), with ctypes.
+"""Opening ``libfgenergy.so``, the meter's per-tick arithmetic in C (``envs/energy/src/fg_energy.c``), with ctypes.
 
 The library is compiled by ``pip install`` (setup.py) beside this module. It holds the
 only implementation of the rotor flow ratios, the Glauert inflow (Newton steps with
 libm's ``log``), both power models' shaft and electrical power, the parasite power,
 the battery draw (OCV interpolation, current, sag, charge, cut-offs) and the
 rectangle-rule energy sum. :class:`Meter` is the meter as the kernel sees it: the
-world's C tick loop calls ``fge_meter_tick`` on it after every tick.
+world's C tick loop calls ``fge_meter_tick`` on it after every tick. :data:`LIBRARY`
+declares each function's argument and result types and the library's layout, which
+:func:`load_kernel` checks: its ABI version and the size of every struct mirrored here.
 """
 
 from __future__ import annotations
@@ -15,11 +17,13 @@ import functools
 
 import numpy as np
 
-from formation_gym.errors import FormationGymError
-from formation_gym.native import library_path, load_declared
+from formation_gym.c_libraries import CLibrary, library_path, open_c_library
 
 #: Where setup.py puts the library (beside this module).
 LIBRARY_PATH = library_path(__file__, "fgenergy")
+
+#: Must equal FGE_ABI_VERSION in src/fg_energy.h.
+ABI_VERSION = 1
 
 #: Rows of the per-rotor work buffer (fg_energy.h).
 X, MU, LAMBDA, FLOOR, ARG, IDEAL, PARASITE, SHAFT, CURRENT, VOLTAGE, ROWS = range(11)
@@ -105,14 +109,27 @@ _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
 }
 
 
+#: The kernel as Python declares it (checked by :func:`load_kernel`).
+LIBRARY = CLibrary(
+    name="energy kernel",
+    prefix="fge",
+    mirror=__name__,
+    abi_version=ABI_VERSION,
+    struct_sizes={PowerParams: "fge_power_params_size", BatteryParams: "fge_battery_params_size",
+                  Meter: "fge_meter_size"},
+    signatures=_SIGNATURES,
+)
+
+
 @functools.cache
 def load_kernel() -> ctypes.CDLL:
-    """The energy kernel from :data:`LIBRARY_PATH`, loaded and declared once per process.
+    """The energy kernel from :data:`LIBRARY_PATH`, opened, declared and checked once per process.
 
     Raises:
-        FormationGymError: The library is missing, not loadable or lacks a function.
+        CLibraryError: The library is missing or not loadable, lacks a function, or its ABI version or a
+            struct size differs from this module's.
     """
-    return load_declared(LIBRARY_PATH, _SIGNATURES, FormationGymError, "energy kernel")
+    return open_c_library(LIBRARY_PATH, LIBRARY)
 
 
 def address(array: np.ndarray) -> ctypes.c_void_p:

@@ -6,8 +6,9 @@
 #include <math.h>
 #include <string.h>
 
-/* Packed state columns (envs/world/states.py): position, velocity, quaternion, body rates. */
-enum { PACKED_POSITION = 0, PACKED_VELOCITY = 3, PACKED_QUATERNION = 6, PACKED_RATES = 10, PACKED_MIN_WIDTH = 13 };
+/* The packed state rows are those of fg_boundary.h; the writers read position, velocity, quaternion and body
+ * rates, so a row must hold at least the first PACKED_MIN_WIDTH columns. */
+#define PACKED_MIN_WIDTH FG_PACKED_ROTOR_SPEEDS
 
 /* Obstacle kinds of the obstacle rows (OBSTACLE_KINDS in envs/single/observations.py). */
 enum { OBSTACLE_BOX = 0, OBSTACLE_CYLINDER = 1, OBSTACLE_SPHERE = 2 };
@@ -185,14 +186,14 @@ static void own_row(const OwnLayout *own, const StateInputs *in, Py_ssize_t i, d
     const double *target = in->target + in->target_stride * i;
     const double *target_velocity = in->velocity + in->velocity_stride * i;
     for (int k = 0; k < 3; ++k) {
-        row[k] = state[PACKED_POSITION + k] - in->origin[k];
-        row[7 + k] = state[PACKED_VELOCITY + k];
-        row[10 + k] = state[PACKED_RATES + k];
-        row[OWN_TARGET_OFFSET + k] = target[k] - state[PACKED_POSITION + k];
+        row[k] = state[FG_PACKED_POSITION + k] - in->origin[k];
+        row[7 + k] = state[FG_PACKED_VELOCITY + k];
+        row[10 + k] = state[FG_PACKED_BODY_RATES + k];
+        row[OWN_TARGET_OFFSET + k] = target[k] - state[FG_PACKED_POSITION + k];
         row[16 + k] = target_velocity[k];
     }
-    for (int k = 0; k < 4; ++k) row[3 + k] = state[PACKED_QUATERNION + k];
-    obstacle_features(own, state + PACKED_POSITION, row + OWN_HEAD);
+    for (int k = 0; k < 4; ++k) row[3 + k] = state[FG_PACKED_QUATERNION + k];
+    obstacle_features(own, state + FG_PACKED_POSITION, row + OWN_HEAD);
     row[own->size - 1] = in->soc[i];
 }
 
@@ -348,9 +349,9 @@ static int FormationWriter_init(FormationWriter *self, PyObject *args, PyObject 
  * bits of np.linalg.norm(gaps, axis=-1)). */
 static void centre_distances(FormationWriter *self, const StateInputs *in) {
     for (Py_ssize_t i = 0; i < self->count; ++i) {
-        const double *a = in->packed + in->width * i + PACKED_POSITION;
+        const double *a = in->packed + in->width * i + FG_PACKED_POSITION;
         for (Py_ssize_t j = 0; j < self->count; ++j) {
-            const double *b = in->packed + in->width * j + PACKED_POSITION;
+            const double *b = in->packed + in->width * j + FG_PACKED_POSITION;
             double dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
             self->distances[self->count * i + j] = sqrt(dx * dx + dy * dy + dz * dz);
         }
@@ -448,8 +449,8 @@ static PyObject *FormationWriter_write(FormationWriter *self, PyObject *const *a
             Py_ssize_t j = self->order[s];
             const double *other = in.packed + in.width * j;
             for (int k = 0; k < 3; ++k) {
-                slot[k] = other[PACKED_POSITION + k] - me[PACKED_POSITION + k];
-                slot[3 + k] = other[PACKED_VELOCITY + k] - me[PACKED_VELOCITY + k];
+                slot[k] = other[FG_PACKED_POSITION + k] - me[FG_PACKED_POSITION + k];
+                slot[3 + k] = other[FG_PACKED_VELOCITY + k] - me[FG_PACKED_VELOCITY + k];
             }
             slot[6] = self->distances[self->count * i + j];
             slot[7] = 1.0;

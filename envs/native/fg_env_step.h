@@ -20,6 +20,8 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
+#include "fg_boundary.h" /* the packed state rows; only PyInit__env_step is exported (hidden visibility) */
+
 /* Life of a writer object: __init__ runs once; methods work only after it succeeded. */
 enum { UNINITIALISED = 0, INITIALISING = 1, READY = 2 };
 

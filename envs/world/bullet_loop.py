@@ -4,7 +4,8 @@ One :class:`BulletLoop` flies whole ticks without returning to the interpreter:
 per substep the world kernel's arithmetic (motor lag, ground effect, wrench, drag,
 wind, downwash), one force and one torque per body through pybullet's own
 functions, ``stepSimulation``, the contact list and the body states; per tick the
-packed vehicle states. Where pybullet's b3 C API is found (:mod:`.bullet_c_api`) the
+packed vehicle states. The same binary holds the world kernel (``src/fg_world.c``, compiled once), which
+:mod:`.kernel` opens with ctypes and checks. Where pybullet's b3 C API is found (:mod:`.bullet_c_api`) the
 loop submits its forces, steps and state requests through it, else through pybullet's
 Python functions; both give the same bits. Two optional C hooks close the loop, each a function
 address with its context: a *controller* called before each tick on the packed
@@ -22,6 +23,7 @@ import numpy as np
 import pybullet
 
 from formation_gym.envs.world import _bullet_loop, bullet_c_api
+from formation_gym.envs.world.kernel import load_kernel
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
 from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, CollisionKind
 
@@ -91,6 +93,7 @@ class BulletLoop:
         for array in buffers:
             if array.dtype != np.float64 or not array.flags.c_contiguous:
                 raise ValueError("loop buffers must be C-contiguous float64 arrays")
+        load_kernel()  # the loop's binary is the world kernel's: a stale build is refused before it flies
         kinds = backend.body_kinds()
         size = max(kinds) + 1
         codes, indices = [-1] * size, [0] * size

@@ -1,12 +1,16 @@
-"""Loading ``libfgworld.so``, the world's per-substep arithmetic in C (``envs/world/src/fg_world.c``), with ctypes.
+"""Opening the world's per-substep arithmetic in C (``envs/world/src/fg_world.c``) with ctypes.
 
-The library is compiled by ``pip install`` (setup.py) beside this module. It holds
-the only implementation of the motor lag, the rotor thrust, the aerodynamic effects
+It holds the only implementation of the motor lag, the rotor thrust, the aerodynamic effects
 (ground effect, body and rotor drag, downwash, the Dryden wind filter) and the packing
-of the vehicle states (body-frame rates and airspeed). The same source is compiled into
-the pybullet tick loop (``_bullet_loop``); the analytic backend's substeps call it here.
-Each function's argument and result types are declared once, so calls cost no
-per-call type inference.
+of the vehicle states (body-frame rates and airspeed). ``pip install`` (setup.py) compiles it
+once, into the pybullet tick loop's extension module ``_bullet_loop``, which exports the kernel's
+functions; the analytic backend's substeps, :class:`~formation_gym.envs.world.rotors.MotorBank`
+and :class:`~formation_gym.envs.world.wind.WindField` call them here, through ctypes, from that
+same file. :data:`LIBRARY` declares each function's argument and result types (once, so calls
+cost no per-call type inference) and the kernel's layout, which :func:`load_kernel` checks:
+its ABI version, the size of every struct mirrored here and the state-row widths it was compiled
+with (``fg_boundary.h``), against :data:`~formation_gym.envs.world.backend.STATE_WIDTH` and
+:data:`~formation_gym.envs.world.states.PACKED_WIDTH`.
 """
 
 from __future__ import annotations
@@ -14,11 +18,15 @@ from __future__ import annotations
 import ctypes
 import functools
 
-from formation_gym.errors import FormationGymError
-from formation_gym.native import library_path, load_declared
+from formation_gym.c_libraries import CLibrary, extension_path, open_c_library
+from formation_gym.envs.world.backend import STATE_WIDTH
+from formation_gym.envs.world.states import PACKED_WIDTH
 
-#: Where setup.py puts the library (beside this module).
-LIBRARY_PATH = library_path(__file__, "fgworld")
+#: The file the kernel is opened from: the tick loop's extension module, beside this module.
+LIBRARY_PATH = extension_path(__file__, "_bullet_loop")
+
+#: Must equal FGW_ABI_VERSION in src/fg_world.h.
+ABI_VERSION = 1
 
 
 class RotorParams(ctypes.Structure):
@@ -75,15 +83,27 @@ _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
 }
 
 
+#: The kernel as Python declares it (checked by :func:`load_kernel`).
+LIBRARY = CLibrary(
+    name="world kernel",
+    prefix="fgw",
+    mirror=__name__,
+    abi_version=ABI_VERSION,
+    struct_sizes={RotorParams: "fgw_rotor_params_size", Model: "fgw_model_size", Wind: "fgw_wind_size"},
+    signatures=_SIGNATURES,
+    row_widths={"FG_RAW_WIDTH": STATE_WIDTH, "FG_PACKED_WIDTH": PACKED_WIDTH},
+)
+
+
 @functools.cache
 def load_kernel() -> ctypes.CDLL:
-    """The world kernel from :data:`LIBRARY_PATH`, loaded and declared once per process.
+    """The world kernel from :data:`LIBRARY_PATH`, opened, declared and checked once per process.
 
     Raises:
-        FormationGymError: The library is missing, not loadable or lacks a function.
+        CLibraryError: The file is missing or not loadable, lacks a function, or its ABI version, a struct
+            size or a row width differs from this module's.
     """
-    library = load_declared(LIBRARY_PATH, _SIGNATURES, FormationGymError, "world kernel")
-    return library
+    return open_c_library(LIBRARY_PATH, LIBRARY)
 
 
 def address(array: object) -> ctypes.c_void_p:

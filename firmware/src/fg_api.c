@@ -19,6 +19,7 @@ size_t fg_vehicle_state_size(void) { return sizeof(fg_vehicle_state); }
 size_t fg_command_size(void) { return sizeof(fg_command); }
 size_t fg_output_size(void) { return sizeof(fg_output); }
 size_t fg_waypoint_size(void) { return sizeof(fg_waypoint); }
+size_t fg_batch_size(void) { return sizeof(fg_batch); }
 
 static int initialised(const fg_instance *instance)
 {

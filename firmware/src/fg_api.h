@@ -8,6 +8,10 @@
  * time. Nothing reads a clock, allocates memory, does I/O or touches a global,
  * so N instances in one process are independent and a step depends only on
  * (instance state, vehicle state, command).
+ *
+ * Only the FG_API declarations below are exported from the library (it is compiled with hidden visibility;
+ * fg_boundary.h). formation_gym/c_libraries.py checks fg_abi_version() and the size of every struct Python
+ * mirrors (the *_size queries) when it loads the library.
  */
 #ifndef FG_API_H
 #define FG_API_H
@@ -15,38 +19,40 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "fg_boundary.h"
 #include "fg_state.h"
 #include "fg_types.h"
 
-uint32_t fg_abi_version(void);
-size_t fg_instance_size(void);
-size_t fg_state_size(void);
-size_t fg_params_size(void);
-size_t fg_vehicle_state_size(void);
-size_t fg_command_size(void);
-size_t fg_output_size(void);
-size_t fg_waypoint_size(void);
+FG_API uint32_t fg_abi_version(void);
+FG_API size_t fg_instance_size(void);
+FG_API size_t fg_state_size(void);
+FG_API size_t fg_params_size(void);
+FG_API size_t fg_vehicle_state_size(void);
+FG_API size_t fg_command_size(void);
+FG_API size_t fg_output_size(void);
+FG_API size_t fg_waypoint_size(void);
+FG_API size_t fg_batch_size(void);
 
 /* The first bad fg_param_field (non-finite, out of range, or a thrust_to_wrench
  * the mixer cannot invert), or FG_PARAM_NONE. */
-int32_t fg_params_first_invalid(const fg_params *params);
+FG_API int32_t fg_params_first_invalid(const fg_params *params);
 
 /* Copy params into the instance, derive the mixer and reset. FG_ERR_PARAMS leaves
  * the instance uninitialised (fg_step then reports FG_STATUS_NOT_INITIALISED). */
-int32_t fg_init(fg_instance *instance, const fg_params *params);
+FG_API int32_t fg_init(fg_instance *instance, const fg_params *params);
 
 /* Back to power-on: disarmed, landed, no command, empty mission, time 0. */
-int32_t fg_reset(fg_instance *instance);
+FG_API int32_t fg_reset(fg_instance *instance);
 
 /* One control period. Writes *output (rotor speed commands, rad/s, never NaN or
  * inf) and returns output->status (fg_status_flag bits). */
-uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const fg_command *command,
-                 fg_output *output);
+FG_API uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const fg_command *command,
+                        fg_output *output);
 
 /* fg_step on n consecutive instances, vehicle states, commands and outputs, in
  * one call. Returns the OR of the n statuses. */
-uint32_t fg_step_batch(int32_t n, fg_instance *instances, const fg_vehicle_state *vehicles,
-                       const fg_command *commands, fg_output *outputs);
+FG_API uint32_t fg_step_batch(int32_t n, fg_instance *instances, const fg_vehicle_state *vehicles,
+                              const fg_command *commands, fg_output *outputs);
 
 /* n instances with their vehicle-state, command and output arrays, for fg_step_rows. */
 typedef struct {
@@ -59,24 +65,25 @@ typedef struct {
 } fg_batch;
 
 /* fg_step_batch from state rows whose first 13 doubles are an fg_vehicle_state (position, velocity,
- * quaternion, body rates; the world's packed states are laid out so), copied into batch->vehicles.
- * `batch` is an fg_batch (void * so that the world's C tick loop can hold it as an opaque controller). */
-uint32_t fg_step_rows(void *batch, const double *rows);
+ * quaternion, body rates; the world's packed states are laid out so, fg_boundary.h), copied into
+ * batch->vehicles. The world's C tick loop calls it as its controller hook:
+ * fg_step_rows(void *batch, const double *rows), with `batch` an fg_batch. */
+FG_API fg_controller_fn fg_step_rows;
 
 /* Save/restore the whole mutable state (fg_state_size() bytes, a memcpy). fg_set_state restores only a
  * blob that fg_state_first_invalid accepts for the instance's params (FG_ERR_BLOB otherwise); a
  * refused blob leaves the instance unchanged. */
-int32_t fg_get_state(const fg_instance *instance, void *blob, size_t size);
-int32_t fg_set_state(fg_instance *instance, const void *blob, size_t size);
+FG_API int32_t fg_get_state(const fg_instance *instance, void *blob, size_t size);
+FG_API int32_t fg_set_state(fg_instance *instance, const void *blob, size_t size);
 
 /* The first fg_state_field of *state that fg_set_state refuses on an instance initialised with
  * params (see fg_validate_state in fg_validate.h), or FG_STATE_NONE. A NULL argument gives
  * FG_STATE_ABI_VERSION. */
-int32_t fg_state_first_invalid(const fg_state *state, const fg_params *params);
+FG_API int32_t fg_state_first_invalid(const fg_state *state, const fg_params *params);
 
 /* Replace the on-board mission (see fg_mission.h). A mission being flown
  * restarts at its first waypoint from the current reference. */
-int32_t fg_upload_mission(fg_instance *instance, const fg_waypoint *waypoints, int32_t count,
-                          double acceptance_radius);
+FG_API int32_t fg_upload_mission(fg_instance *instance, const fg_waypoint *waypoints, int32_t count,
+                                 double acceptance_radius);
 
 #endif /* FG_API_H */

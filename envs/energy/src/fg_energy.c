@@ -8,6 +8,11 @@
 #define STOPPED_ROTOR_SPEED 1e-6 /* bldc.py */
 #define GLAUERT_NEWTON_STEPS 3   /* from the upper bound of the root, 1e-6 of Pi for -3 <= x <= 4, 0 <= mu <= 5 */
 
+uint32_t fge_abi_version(void) { return FGE_ABI_VERSION; }
+size_t fge_power_params_size(void) { return sizeof(fge_power_params); }
+size_t fge_battery_params_size(void) { return sizeof(fge_battery_params); }
+size_t fge_meter_size(void) { return sizeof(fge_meter); }
+
 /* np.maximum / np.minimum: NaN wins, a tie returns b. */
 static double np_max(double a, double b) {
     if (isnan(a)) return a;

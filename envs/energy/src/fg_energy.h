@@ -9,6 +9,19 @@
 #define FG_ENERGY_H
 
 #include <stddef.h>
+#include <stdint.h>
+
+#include "fg_boundary.h"
+
+/* The version of this interface (the structs below and the functions' meaning); kernel.py mirrors it. */
+#define FGE_ABI_VERSION 1u
+
+/* What formation_gym/c_libraries.py checks at load (fg_boundary.h): the ABI version and the size of every
+ * struct Python mirrors. */
+FG_API uint32_t fge_abi_version(void);
+FG_API size_t fge_power_params_size(void);
+FG_API size_t fge_battery_params_size(void);
+FG_API size_t fge_meter_size(void);
 
 /* Rows of the per-rotor work buffer (each `count` doubles, count = 4 n for a fleet). */
 enum { FGE_X, FGE_MU, FGE_LAMBDA, FGE_FLOOR, FGE_ARG, FGE_IDEAL, FGE_PARASITE, FGE_SHAFT, FGE_CURRENT, FGE_VOLTAGE, FGE_ROWS };
@@ -47,35 +60,36 @@ typedef struct {
 /* Axial inflow for `count` rotors from work rows X (and MU): LAMBDA is the closed axial root. Returns 1 when the
  * Glauert iteration must run (mu given, no NaN in MU and max(MU) > 1e-6), having then clipped LAMBDA to its upper
  * bound and FLOOR, and written ARG (the first log argument); otherwise 0. */
-int fge_inflow_start(int count, int has_mu, double *work);
+FG_API int fge_inflow_start(int count, int has_mu, double *work);
 
 /* One Newton step on Glauert's equation in log form; ARG must hold log(ARG). Updates LAMBDA and ARG. */
-void fge_inflow_newton(int count, double *work);
+FG_API void fge_inflow_newton(int count, double *work);
 
 /* The inflow LAMBDA of `count` rotors from X (and MU): fge_inflow_start, then its Newton steps when it asks. */
-void fge_inflow_solve(int count, int has_mu, double *work);
+FG_API void fge_inflow_solve(int count, int has_mu, double *work);
 
 /* Pi = X + LAMBDA into ratio (count), after the inflow is solved. */
-void fge_inflow_ratio(int count, const double *work, double *ratio);
+FG_API void fge_inflow_ratio(int count, const double *work, double *ratio);
 
 /* Electrical power of each of n vehicles into power (n, W) from the rotor thrusts, rotor speeds (n x 4, N and
  * rad/s) and body airspeed (n x 3, m/s, FLU); the per-rotor rows (IDEAL, PARASITE, SHAFT; bldc also CURRENT and
  * VOLTAGE) stay in work. */
-void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
-                       const double *speeds, ptrdiff_t speed_stride, const double *airspeed, ptrdiff_t air_stride,
-                       double *work, double *power);
+FG_API void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts,
+                              ptrdiff_t thrust_stride, const double *speeds, ptrdiff_t speed_stride,
+                              const double *airspeed, ptrdiff_t air_stride, double *work, double *power);
 
 /* E(SOC) of the pack by linear interpolation (NumPy interp: clipped to the table ends, NaN stays NaN). */
-void fge_open_circuit_voltage(const fge_battery_params *params, int n, const double *soc, double *emf);
+FG_API void fge_open_circuit_voltage(const fge_battery_params *params, int n, const double *soc, double *emf);
 
 /* Deliver power (n, W) for dt s: current, voltage, soc (>= 0) and the latched depleted flag (battery.py). */
-void fge_battery_draw(const fge_battery_params *params, int n, const double *power, double dt, double *soc,
-                      double *voltage, double *current, unsigned char *depleted);
+FG_API void fge_battery_draw(const fge_battery_params *params, int n, const double *power, double dt, double *soc,
+                             double *voltage, double *current, unsigned char *depleted);
 
 /* One meter tick (meter.py): if every new_power is finite, power <- new_power, energy_j += power dt and the packs
  * draw it; returns -1. Otherwise returns the index of the first non-finite entry and writes nothing. */
-int fge_meter_account(const fge_battery_params *params, int n, const double *new_power, double dt, double *power,
-                      double *energy_j, double *soc, double *voltage, double *current, unsigned char *depleted);
+FG_API int fge_meter_account(const fge_battery_params *params, int n, const double *new_power, double dt,
+                             double *power, double *energy_j, double *soc, double *voltage, double *current,
+                             unsigned char *depleted);
 
 /* A meter (meter.py EnergyMeter): its model and packs, the n vehicles' state arrays, and where the rotor thrusts,
  * rotor speeds and body airspeed sit in the rows of a packed vehicle state (columns, row stride in doubles). */
@@ -91,7 +105,8 @@ typedef struct {
 } fge_meter;
 
 /* One meter tick from the packed state rows of its n vehicles: fge_vehicle_power, then fge_meter_account.
- * `meter` is an fge_meter (void * so that the world's tick loop can hold it as an opaque observer). */
-int fge_meter_tick(void *meter, const double *rows);
+ * The world's tick loop calls it as its observer hook: fge_meter_tick(void *meter, const double *rows), with
+ * `meter` an fge_meter; returns what fge_meter_account returns. */
+FG_API fg_observer_fn fge_meter_tick;
 
 #endif

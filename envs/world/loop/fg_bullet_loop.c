@@ -31,13 +31,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "fg_world.h"
-
-#define RAW_WIDTH 22
-#define PACKED_WIDTH 24 /* the packed state rows of envs/world/states.py */
-
-typedef uint32_t (*controller_fn)(void *context, const double *rows);
-typedef int (*observer_fn)(void *context, const double *rows);
+#include "fg_world.h" /* and fg_boundary.h: the row layouts and the hook types */
 
 /* Pybullet functions and the constant arguments of their calls. */
 typedef struct {
@@ -93,14 +87,14 @@ typedef struct {
     int ground_body;               /* the plane's body id, -1 without one or with switching off */
     unsigned char *ground_pair_on; /* per vehicle: its ground pair is enabled */
     double tick_dt;                /* controller period, s */
-    controller_fn controller;
+    fg_controller_fn *controller;
     void *controller_context;
     const double *controller_commands;
     Py_ssize_t controller_stride;
-    observer_fn observer;
+    fg_observer_fn *observer;
     void *observer_context;
     /* The trace of a run (Loop.set_trace): after tick k < trace_capacity, the packed rows into trace_rows + k n
-     * PACKED_WIDTH and the n doubles of trace_tally into trace_tallies + k n. trace_rows NULL: no trace. */
+     * FG_PACKED_WIDTH and the n doubles of trace_tally into trace_tallies + k n. trace_rows NULL: no trace. */
     double *trace_rows, *trace_tallies;
     const double *trace_tally;
     Py_ssize_t trace_capacity;
@@ -156,18 +150,18 @@ static int read_pair(PyObject *function, PyObject *body, PyObject *client, Py_ss
 /* One b3 state request per body: q = position, quaternion; q_dot = velocity, angular velocity (world frame). */
 static int read_states_c(Loop *self) {
     for (int i = 0; i < self->n; ++i) {
-        double *row = self->raw + RAW_WIDTH * i;
+        double *row = self->raw + FG_RAW_WIDTH * i;
         b3_handle status = self->c_api.submit(self->client, self->c_api.state_command(self->client, self->body_ids[i]));
         const double *q = NULL, *q_dot = NULL;
         if (!self->c_api.read_state(status, NULL, NULL, NULL, NULL, &q, &q_dot, NULL)) {
             PyErr_SetString(PyExc_RuntimeError, "pybullet's state request for a vehicle failed");
             return -1;
         }
-        memcpy(row, q, 3 * sizeof(double));
-        memcpy(row + 6, q + 3, 4 * sizeof(double));
-        memcpy(row + 3, q_dot, 3 * sizeof(double));
-        memcpy(row + 10, q_dot + 3, 3 * sizeof(double));
-        fgw_rotation(row + 6, row + 13);
+        memcpy(row + FG_RAW_POSITION, q, 3 * sizeof(double));
+        memcpy(row + FG_RAW_QUATERNION, q + 3, 4 * sizeof(double));
+        memcpy(row + FG_RAW_VELOCITY, q_dot, 3 * sizeof(double));
+        memcpy(row + FG_RAW_ANGULAR_VELOCITY, q_dot + 3, 3 * sizeof(double));
+        fgw_rotation(row + FG_RAW_QUATERNION, row + FG_RAW_ROTATION);
     }
     return 0;
 }
@@ -178,13 +172,14 @@ static int read_states(Loop *self) {
         return read_states_c(self);
     }
     for (int i = 0; i < self->n; ++i) {
-        double *row = self->raw + RAW_WIDTH * i;
+        double *row = self->raw + FG_RAW_WIDTH * i;
         PyObject *body = PyTuple_GET_ITEM(self->bodies, i);
-        if (read_pair(self->api.pose, body, self->api.client, 3, row, 4, row + 6) ||
-            read_pair(self->api.velocity, body, self->api.client, 3, row + 3, 3, row + 10)) {
+        if (read_pair(self->api.pose, body, self->api.client, 3, row + FG_RAW_POSITION, 4, row + FG_RAW_QUATERNION) ||
+            read_pair(self->api.velocity, body, self->api.client, 3, row + FG_RAW_VELOCITY, 3,
+                      row + FG_RAW_ANGULAR_VELOCITY)) {
             return -1;
         }
-        fgw_rotation(row + 6, row + 13);
+        fgw_rotation(row + FG_RAW_QUATERNION, row + FG_RAW_ROTATION);
     }
     return 0;
 }
@@ -261,9 +256,9 @@ static int set_ground_pair(Loop *self, int i, int on) {
 /* Before a tick: each vehicle's ground pair on exactly when it may reach the ground within the tick. */
 static int switch_ground_pairs(Loop *self) {
     for (int i = 0; i < self->n && self->ground_body >= 0; ++i) {
-        const double *row = self->raw + RAW_WIDTH * i;
-        double speed = sqrt(row[3] * row[3] + row[4] * row[4] + row[5] * row[5]);
-        int near = !(row[2] > self->reach + speed * self->tick_dt); /* NaN keeps the pair on */
+        const double *row = self->raw + FG_RAW_WIDTH * i, *v = row + FG_RAW_VELOCITY;
+        double speed = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        int near = !(row[FG_RAW_POSITION + 2] > self->reach + speed * self->tick_dt); /* NaN keeps the pair on */
         if (near != self->ground_pair_on[i] && set_ground_pair(self, i, near)) {
             return -1;
         }
@@ -275,7 +270,7 @@ static int switch_ground_pairs(Loop *self) {
 static int contact_possible(const Loop *self) {
     double reach = self->reach;
     for (int i = 0; i < self->n; ++i) {
-        const double *p = self->raw + RAW_WIDTH * i;
+        const double *p = self->raw + FG_RAW_WIDTH * i + FG_RAW_POSITION;
         if (self->ground && p[2] <= reach) {
             return 1;
         }
@@ -292,7 +287,7 @@ static int contact_possible(const Loop *self) {
             }
         }
         for (int j = i + 1; j < self->n; ++j) {
-            const double *q = self->raw + RAW_WIDTH * j;
+            const double *q = self->raw + FG_RAW_WIDTH * j + FG_RAW_POSITION;
             double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
             if (dx * dx + dy * dy + dz * dz <= 4.0 * reach * reach) {
                 return 1;
@@ -337,7 +332,7 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
                    PyObject *events, int *bad_command) {
     const double *air = self->moving_air ? self->air : NULL;
     for (int i = 0; i < self->n; ++i) {
-        const double *v = self->raw + RAW_WIDTH * i + 3;
+        const double *v = self->raw + FG_RAW_WIDTH * i + FG_RAW_VELOCITY;
         self->speed_before[i] = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     }
     *bad_command = fgw_substep_forces(self->model, self->n, self->raw, commands, stride, air, self->speeds,
@@ -373,7 +368,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
 /* Tick `tick` of the run into the trace (the packed rows, then the tally after the observer accounted it). */
 static void record_tick(Loop *self, int tick) {
     size_t n = (size_t)self->n;
-    memcpy(self->trace_rows + (size_t)tick * n * PACKED_WIDTH, self->packed, n * PACKED_WIDTH * sizeof(double));
+    memcpy(self->trace_rows + (size_t)tick * n * FG_PACKED_WIDTH, self->packed, n * FG_PACKED_WIDTH * sizeof(double));
     if (self->trace_tally != NULL) {
         memcpy(self->trace_tallies + (size_t)tick * n, self->trace_tally, n * sizeof(double));
     }
@@ -403,9 +398,9 @@ static int connect_client(Loop *self) {
 static double least_squared_separation(const Loop *self) {
     double least = INFINITY;
     for (int i = 0; i < self->n; ++i) {
-        const double *a = self->raw + RAW_WIDTH * i;
+        const double *a = self->raw + FG_RAW_WIDTH * i + FG_RAW_POSITION;
         for (int j = i + 1; j < self->n; ++j) {
-            const double *b = self->raw + RAW_WIDTH * j;
+            const double *b = self->raw + FG_RAW_WIDTH * j + FG_RAW_POSITION;
             double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
             double squared = dx * dx + dy * dy + dz * dz;
             least = squared < least ? squared : least;
@@ -550,7 +545,7 @@ static PyObject *Loop_set_controller(Loop *self, PyObject *args) {
     if (PyErr_Occurred()) {
         return NULL;
     }
-    self->controller = (controller_fn)address;
+    self->controller = (fg_controller_fn *)address;
     self->controller_context = data;
     self->controller_commands = rows;
     self->controller_stride = stride;
@@ -593,7 +588,7 @@ static PyObject *Loop_use_c_api(Loop *self, PyObject *api) {
 }
 
 /* set_trace(rows, tally, tallies, capacity): record the first `capacity` ticks of each run, rows (capacity x n x
- * PACKED_WIDTH doubles) and tallies (capacity x n doubles, a copy of the n doubles at tally after each tick;
+ * FG_PACKED_WIDTH doubles) and tallies (capacity x n doubles, a copy of the n doubles at tally after each tick;
  * tally None: none). None as rows removes the trace. */
 static PyObject *Loop_set_trace(Loop *self, PyObject *args) {
     PyObject *rows, *tally, *tallies;
@@ -627,7 +622,7 @@ static PyObject *Loop_set_observer(Loop *self, PyObject *args) {
     if (PyErr_Occurred()) {
         return NULL;
     }
-    self->observer = (observer_fn)address;
+    self->observer = (fg_observer_fn *)address;
     self->observer_context = data;
     Py_RETURN_NONE;
 }

@@ -3,11 +3,16 @@
 #include <math.h>
 #include <string.h>
 
-#define RAW_WIDTH 22
-#define PACKED_WIDTH 24
 #define GROUND_EFFECT_MIN_HEIGHT_RADII 0.5 /* the ground-effect cap: a hub height of R/2 */
 #define WAKE_SPREADING_RATE 0.1             /* wake radius growth per metre below the source */
 #define PI 3.14159265358979323846
+
+uint32_t fgw_abi_version(void) { return FGW_ABI_VERSION; }
+size_t fgw_rotor_params_size(void) { return sizeof(fgw_rotor_params); }
+size_t fgw_model_size(void) { return sizeof(fgw_model); }
+size_t fgw_wind_size(void) { return sizeof(fgw_wind); }
+size_t fgw_raw_width(void) { return FG_RAW_WIDTH; }
+size_t fgw_packed_width(void) { return FG_PACKED_WIDTH; }
 
 void fgw_thrusts(const fgw_rotor_params *params, int n, const double *speeds, const double *factor, double *thrusts) {
     for (int k = 0; k < 4 * n; ++k) {
@@ -72,10 +77,11 @@ void fgw_wind_step(const fgw_wind *wind, double *state, const double *noise, dou
 void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor) {
     double floor = GROUND_EFFECT_MIN_HEIGHT_RADII * model->rotor_radius;
     for (int i = 0; i < n; ++i) {
-        const double *row = raw + RAW_WIDTH * i, *third_row = row + 13 + 6; /* R[2][:] */
+        const double *row = raw + FG_RAW_WIDTH * i, *third_row = row + FG_RAW_ROTATION + 6; /* R[2][:] */
         for (int j = 0; j < 4; ++j) {
             const double *hub = model->rotor_offsets + 3 * j;
-            double height = row[2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
+            double height =
+                row[FG_RAW_POSITION + 2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
             height = height > floor ? height : floor;
             double ratio = model->rotor_radius / (4.0 * height);
             factor[4 * i + j] = 1.0 / (1.0 - ratio * ratio);
@@ -93,7 +99,7 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
     for (int i = 0; i < n; ++i) {
         double factor[4];
         if (model->ground_effect) {
-            fgw_ground_factor(model, 1, raw + RAW_WIDTH * i, factor);
+            fgw_ground_factor(model, 1, raw + FG_RAW_WIDTH * i, factor);
         }
         advance_motors(&model->rotors, commands + i * row_stride, model->ground_effect ? factor : NULL, speeds + 4 * i,
                        thrusts + 4 * i);
@@ -110,12 +116,12 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
         if (!model->body_drag && !model->rotor_drag) {
             continue;
         }
-        const double *row = raw + RAW_WIDTH * i;
+        const double *row = raw + FG_RAW_WIDTH * i;
         double relative[3], airspeed[3];
         for (int k = 0; k < 3; ++k) {
-            relative[k] = row[3 + k] - (air != NULL ? air[3 * i + k] : 0.0);
+            relative[k] = row[FG_RAW_VELOCITY + k] - (air != NULL ? air[3 * i + k] : 0.0);
         }
-        to_body(row + 13, relative, airspeed);
+        to_body(row + FG_RAW_ROTATION, relative, airspeed);
         if (model->body_drag) {
             for (int k = 0; k < 3; ++k) {
                 f[k] -= 0.5 * model->air_density * model->drag_area[k] * fabs(airspeed[k]) * airspeed[k];
@@ -143,17 +149,18 @@ void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const do
     }
     double wake_radius = sqrt(model->disk_area_total / PI) / sqrt(2.0);
     for (int j = 0; j < n; ++j) { /* source */
-        const double *t = thrusts + 4 * j, *source = raw + RAW_WIDTH * j;
+        const double *t = thrusts + 4 * j, *source = raw + FG_RAW_WIDTH * j;
         double total = t[0] + t[1] + t[2] + t[3];
         total = total > 0.0 ? total : 0.0;
         double wake_speed = 2.0 * sqrt(total / (2.0 * model->air_density * model->disk_area_total));
         for (int i = 0; i < n; ++i) { /* receiver */
-            const double *receiver = raw + RAW_WIDTH * i;
-            double dz = source[2] - receiver[2];
+            const double *receiver = raw + FG_RAW_WIDTH * i;
+            double dz = source[FG_RAW_POSITION + 2] - receiver[FG_RAW_POSITION + 2];
             if (i == j || !(dz > 0.0)) {
                 continue;
             }
-            double radial = hypot(source[0] - receiver[0], source[1] - receiver[1]);
+            double radial = hypot(source[FG_RAW_POSITION] - receiver[FG_RAW_POSITION],
+                                  source[FG_RAW_POSITION + 1] - receiver[FG_RAW_POSITION + 1]);
             double jet_radius = wake_radius + WAKE_SPREADING_RATE * dz;
             double spread = radial / jet_radius;
             air[3 * i + 2] -= wake_speed * (wake_radius / jet_radius) * exp(-(spread * spread));
@@ -183,19 +190,19 @@ static void to_body(const double *r, const double *v, double *out) {
 void fgw_pack_states(int n, const double *raw, const double *speeds, const double *thrusts, const double *air,
                      double *packed) {
     for (int i = 0; i < n; ++i) {
-        const double *row = raw + RAW_WIDTH * i;
-        const double *rotation = row + 13;
-        double *out = packed + PACKED_WIDTH * i;
-        memcpy(out, row, 10 * sizeof(double));
-        to_body(rotation, row + 10, out + 10);
-        memcpy(out + 13, speeds + 4 * i, 4 * sizeof(double));
-        memcpy(out + 17, thrusts + 4 * i, 4 * sizeof(double));
-        to_body(rotation, row + 3, out + 21);
+        const double *row = raw + FG_RAW_WIDTH * i;
+        const double *rotation = row + FG_RAW_ROTATION;
+        double *out = packed + FG_PACKED_WIDTH * i;
+        memcpy(out, row, FG_ROWS_SHARED_HEAD * sizeof(double)); /* position, velocity, quaternion */
+        to_body(rotation, row + FG_RAW_ANGULAR_VELOCITY, out + FG_PACKED_BODY_RATES);
+        memcpy(out + FG_PACKED_ROTOR_SPEEDS, speeds + 4 * i, 4 * sizeof(double));
+        memcpy(out + FG_PACKED_ROTOR_THRUSTS, thrusts + 4 * i, 4 * sizeof(double));
+        to_body(rotation, row + FG_RAW_VELOCITY, out + FG_PACKED_AIRSPEED_BODY);
         if (air != NULL) {
             double air_body[3];
             to_body(rotation, air + 3 * i, air_body);
             for (int j = 0; j < 3; ++j) {
-                out[21 + j] -= air_body[j];
+                out[FG_PACKED_AIRSPEED_BODY + j] -= air_body[j];
             }
         }
     }
