@@ -5,6 +5,15 @@ rotor state of N vehicles (thrusts, speeds, body airspeed) -> a power model ->
 a battery -> :class:`EnergyMeter`. See README.md beside this file for the
 equations, each parameter's source and the models' limits.
 
+Where each part lives:
+
+* the power models: ``models.py`` (the contract every model meets: :class:`EnergyModelId`,
+  :class:`EnergyModel`), ``registry.py`` (:func:`make_energy_model`: id -> model), ``momentum.py`` and
+  ``bldc.py`` (the two models), ``rotor_power.py`` (their shared shaft-to-electrical arithmetic) and
+  ``inflow.py`` (rotor inflow and the air parameters they share);
+* the battery: ``battery.py``; the per-tick accounting of N vehicles: ``meter.py``;
+* the C library all of them run on, and its ctypes mirrors (``*Struct``): ``kernel.py``.
+
 Example:
     >>> import numpy as np
     >>> from formation_gym.vehicles import load_vehicle

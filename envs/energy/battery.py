@@ -53,7 +53,7 @@ class Battery:
         self._pack_ocv_points = cells * np.asarray(params.ocv_cell_voltage, dtype=np.float64)
         self._resistance = cells * params.cell_internal_resistance
         self._empty_soc = 1.0 - params.usable_fraction
-        self.kernel_params = kernel.BatteryParams(
+        self.kernel_params = kernel.BatteryStruct(
             points=len(self._soc_points),
             soc_points=self._soc_points.ctypes.data,
             pack_ocv_points=self._pack_ocv_points.ctypes.data,

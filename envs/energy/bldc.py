@@ -95,7 +95,7 @@ class BldcModel(KernelPowerModel):
         self.params = params
         super().__init__(
             params.aero,
-            kernel.PowerParams(
+            kernel.PowerStruct(
                 model=kernel.BLDC,
                 inv_drive_efficiency=1.0 / params.esc_efficiency,
                 torque_coefficient=params.torque_coefficient,

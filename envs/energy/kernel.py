@@ -4,7 +4,7 @@ The library is compiled by ``pip install`` (setup.py) beside this module. It hol
 only implementation of the rotor flow ratios, the Glauert inflow (Newton steps with
 libm's ``log``), both power models' shaft and electrical power, the parasite power,
 the battery draw (OCV interpolation, current, sag, charge, cut-offs) and the
-rectangle-rule energy sum. :class:`Meter` is the meter as the kernel sees it: the
+rectangle-rule energy sum. :class:`MeterStruct` is the meter as the kernel sees it: the
 world's C tick loop calls ``fge_meter_tick`` on it after every tick. :data:`LIBRARY`
 declares each function's argument and result types and the library's layout, which
 :func:`load_kernel` checks: its ABI version and the size of every struct mirrored here.
@@ -32,7 +32,7 @@ X, MU, LAMBDA, FLOOR, ARG, IDEAL, PARASITE, SHAFT, CURRENT, VOLTAGE, ROWS = rang
 MOMENTUM, BLDC = 0, 1
 
 
-class PowerParams(ctypes.Structure):
+class PowerStruct(ctypes.Structure):
     """fge_power_params (fg_energy.h): model id, forward-flight flag and the models' constants (SI)."""
 
     _fields_ = [
@@ -51,7 +51,7 @@ class PowerParams(ctypes.Structure):
     ]
 
 
-class BatteryParams(ctypes.Structure):
+class BatteryStruct(ctypes.Structure):
     """fge_battery_params (fg_energy.h): the OCV table (pointers to arrays the owner keeps) and pack constants."""
 
     _fields_ = [
@@ -66,7 +66,7 @@ class BatteryParams(ctypes.Structure):
     ]
 
 
-class Meter(ctypes.Structure):
+class MeterStruct(ctypes.Structure):
     """fge_meter (fg_energy.h): model and pack constants, the state arrays (owned by the
     :class:`~formation_gym.envs.energy.meter.EnergyMeter`) and the packed-row columns it reads."""
 
@@ -94,8 +94,8 @@ _P = ctypes.c_void_p
 _I = ctypes.c_int
 _S = ctypes.c_ssize_t
 _D = ctypes.c_double
-_POWER = ctypes.POINTER(PowerParams)
-_BATTERY = ctypes.POINTER(BatteryParams)
+_POWER = ctypes.POINTER(PowerStruct)
+_BATTERY = ctypes.POINTER(BatteryStruct)
 _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fge_inflow_start": (_I, [_I, _I, _P]),
     "fge_inflow_newton": (None, [_I, _P]),
@@ -105,7 +105,7 @@ _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fge_open_circuit_voltage": (None, [_BATTERY, _I, _P, _P]),
     "fge_battery_draw": (None, [_BATTERY, _I, _P, _D, _P, _P, _P, _P]),
     "fge_meter_account": (_I, [_BATTERY, _I, _P, _D, _P, _P, _P, _P, _P, _P]),
-    "fge_meter_tick": (_I, [ctypes.POINTER(Meter), _P]),
+    "fge_meter_tick": (_I, [ctypes.POINTER(MeterStruct), _P]),
 }
 
 
@@ -115,8 +115,8 @@ LIBRARY = CLibrary(
     prefix="fge",
     mirror=__name__,
     abi_version=ABI_VERSION,
-    struct_sizes={PowerParams: "fge_power_params_size", BatteryParams: "fge_battery_params_size",
-                  Meter: "fge_meter_size"},
+    struct_sizes={PowerStruct: "fge_power_params_size", BatteryStruct: "fge_battery_params_size",
+                  MeterStruct: "fge_meter_size"},
     signatures=_SIGNATURES,
 )
 

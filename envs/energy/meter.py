@@ -94,7 +94,7 @@ class EnergyMeter:
         self._kernel = kernel.load_kernel()
         self._work = np.zeros((kernel.ROWS, 4 * self.num_vehicles))
         battery_state = (self.battery.soc, self.battery.voltage, self.battery.current, self.battery.depleted)
-        self.kernel_meter = kernel.Meter(
+        self.kernel_meter = kernel.MeterStruct(
             ctypes.addressof(model.power_kernel.params), ctypes.addressof(self.battery.kernel_params),
             self.num_vehicles, self.dt, STATE_FIELDS["rotor_thrusts"].start, STATE_FIELDS["rotor_speeds"].start,
             STATE_FIELDS["airspeed_body"].start, PACKED_WIDTH,

@@ -1,4 +1,4 @@
-"""The power-model contract and registry: rotor state in, electrical power at the battery out.
+"""The power-model contract: rotor state in, electrical power at the battery out (the registry is in ``registry.py``).
 
 A power model turns, for N vehicles at one control tick, the rotor thrusts
 (N, 4) N, rotor speeds (N, 4) rad/s and body-frame airspeed (N, 3) m/s (FLU)

@@ -114,7 +114,7 @@ class MomentumModel(KernelPowerModel):
         self.params = params
         super().__init__(
             params.aero,
-            kernel.PowerParams(
+            kernel.PowerStruct(
                 model=kernel.MOMENTUM,
                 loss_factor=1.0 / params.figure_of_merit - 1.0,
                 inv_drive_efficiency=1.0 / (params.motor_efficiency * params.esc_efficiency),

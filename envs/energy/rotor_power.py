@@ -28,7 +28,7 @@ from formation_gym.envs.energy.models import describe_model
 
 
 class RotorPower:
-    """Shaft and electrical power of N vehicles for one model's :class:`~kernel.PowerParams`.
+    """Shaft and electrical power of N vehicles for one model's :class:`~kernel.PowerStruct`.
 
     Args:
         aero: Air density, disk area and the forward-flight options.
@@ -36,7 +36,7 @@ class RotorPower:
             are filled from ``aero``.
     """
 
-    def __init__(self, aero: AeroParams, params: kernel.PowerParams) -> None:
+    def __init__(self, aero: AeroParams, params: kernel.PowerStruct) -> None:
         params.inv_two_rho_area = 1.0 / (2.0 * aero.air_density * aero.disk_area)
         params.forward_flight = int(aero.forward_flight)
         params.parasite_per_rotor = 0.125 * aero.air_density * aero.parasite_drag_area
@@ -84,10 +84,10 @@ class KernelPowerModel:
 
     Args:
         aero: Air density, disk area and the forward-flight options.
-        params: The model's kernel constants (:class:`~formation_gym.envs.energy.kernel.PowerParams`).
+        params: The model's kernel constants (:class:`~formation_gym.envs.energy.kernel.PowerStruct`).
     """
 
-    def __init__(self, aero: AeroParams, params: kernel.PowerParams) -> None:
+    def __init__(self, aero: AeroParams, params: kernel.PowerStruct) -> None:
         self._rotors = RotorPower(aero, params)
 
     @property
