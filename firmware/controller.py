@@ -189,12 +189,23 @@ class FlightController:
             raise ConfigError("vehicle", index, f"must be in [0, {self.num_vehicles})")
         return self._instances.ctypes.data + index * self._instance_size
 
-    def reset(self) -> None:
-        """Every instance back to power-on (disarmed, landed, no mission); commands zeroed."""
-        for index in range(self.num_vehicles):
+    def reset(self, vehicles: Sequence[int] | None = None) -> None:
+        """Instances back to power-on (disarmed, landed, no mission), their commands and outputs zeroed: every
+        instance, or only those of ``vehicles`` (indices; the others fly on untouched).
+
+        Raises:
+            ConfigError: An index outside [0, N).
+        """
+        indices = range(self.num_vehicles) if vehicles is None else [int(index) for index in vehicles]
+        for index in indices:
             self._lib.fg_reset(self._instance_pointer(index))
-        self.commands[:] = np.zeros(1, dtype=COMMAND_DTYPE)
-        self.outputs[:] = np.zeros(1, dtype=OUTPUT_DTYPE)
+        if vehicles is None:
+            self.commands[:] = np.zeros(1, dtype=COMMAND_DTYPE)
+            self.outputs[:] = np.zeros(1, dtype=OUTPUT_DTYPE)
+            return
+        for index in indices:
+            self.commands[index] = np.zeros(1, dtype=COMMAND_DTYPE)
+            self.outputs[index] = np.zeros(1, dtype=OUTPUT_DTYPE)
 
     def command(
         self,

@@ -22,6 +22,7 @@ energy kernel (``src/fg_energy.c``, :mod:`~formation_gym.envs.energy.kernel`).
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -85,12 +86,19 @@ class Battery:
         self._kernel.fge_open_circuit_voltage(self.kernel_params_ref, soc.size, soc.ctypes.data, emf.ctypes.data)
         return emf
 
-    def reset(self, soc: float = 1.0) -> None:
-        """Every pack at ``soc`` (1 = full), at rest, not depleted."""
-        self.soc.fill(soc)
-        self.voltage[:] = self.open_circuit_voltage(self.soc)
-        self.current.fill(0.0)
-        self.depleted[:] = self.soc <= self._empty_soc
+    def reset(self, soc: float = 1.0, vehicles: Sequence[int] | None = None) -> None:
+        """Packs at ``soc`` (1 = full), at rest, not depleted: every pack, or those of ``vehicles`` (indices)."""
+        if vehicles is None:
+            self.soc.fill(soc)
+            self.voltage[:] = self.open_circuit_voltage(self.soc)
+            self.current.fill(0.0)
+            self.depleted[:] = self.soc <= self._empty_soc
+            return
+        indices = list(vehicles)
+        self.soc[indices] = soc
+        self.voltage[indices] = self.open_circuit_voltage(self.soc[indices])
+        self.current[indices] = 0.0
+        self.depleted[indices] = self.soc[indices] <= self._empty_soc
 
     def draw(self, power: np.ndarray, dt: float) -> None:
         """Deliver ``power`` (N,) W at the terminals for ``dt`` s (module docstring equations).

@@ -23,6 +23,7 @@ rounding, where the last tick's ``power_w`` integrated at the agent rate is not.
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -104,14 +105,23 @@ class EnergyMeter:
         self._kernel_meter_ref = ctypes.byref(self.kernel_meter)
         self.ticks = 0
 
-    def reset(self, soc: float = 1.0) -> None:
-        """Start a new episode: energy 0, power 0 (mean power too), batteries at ``soc``."""
-        self._energy_j.fill(0.0)
-        self._step_start_j = [0.0] * self.num_vehicles
-        self._step_start_ticks = 0
-        self._power.fill(0.0)
-        self.battery.reset(soc)
-        self.ticks = 0
+    def reset(self, soc: float = 1.0, vehicles: Sequence[int] | None = None) -> None:
+        """Start a new episode: energy 0, power 0 (mean power too), batteries at ``soc``; for every vehicle, or
+        only for those of ``vehicles`` (indices: the others' accounts run on, and the tick count with them)."""
+        if vehicles is None:
+            self._energy_j.fill(0.0)
+            self._step_start_j = [0.0] * self.num_vehicles
+            self._step_start_ticks = 0
+            self._power.fill(0.0)
+            self.battery.reset(soc)
+            self.ticks = 0
+            return
+        indices = [int(index) for index in vehicles]
+        self._energy_j[indices] = 0.0
+        self._power[indices] = 0.0
+        for index in indices:
+            self._step_start_j[index] = 0.0
+        self.battery.reset(soc, indices)
 
     def start_step(self) -> None:
         """Start an agent step: ``mean_power_w`` is over the ticks accounted from here on."""
