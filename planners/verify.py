@@ -21,6 +21,13 @@ for a pair): signed distances are 1-Lipschitz in position. Hence on [a, b]
 g(t) >= max(g(a) - V (t - a), g(b) - V (b - t)) >= (g(a) + g(b) - V (b - a)) / 2.
 Intervals where this bound is below -``POSITION_TOLERANCE`` are bisected, at
 most ``MAX_BISECTIONS`` times; one still unproven is reported as a violation.
+
+Cost. All intervals are tested at once (numpy). V is first the trajectory's
+bound over the whole piece that holds the interval (one ``speed_bounds`` call
+per trajectory on its breakpoints: a bound on a larger interval is a bound on
+every part of it); only the intervals this leaves unproven get their own,
+tighter bound, and only those still unproven are bisected. Each trajectory is
+sampled once on its grid, and those samples serve every check.
 """
 
 from __future__ import annotations
@@ -34,7 +41,7 @@ import numpy as np
 
 from formation_gym.planners.problem import PlanningProblem
 from formation_gym.planners.result import Plan, PlanStatus
-from formation_gym.planners.trajectory import Trajectory
+from formation_gym.planners.trajectory import Trajectory, TrajectorySample
 
 #: Allowed shortfall in clearance, separation, arena and endpoint positions, m.
 POSITION_TOLERANCE = 1e-3
@@ -77,25 +84,34 @@ def _grid(*trajectories: Trajectory) -> np.ndarray:
     return np.unique(np.concatenate([uniform, *(t.breakpoints for t in trajectories)]))
 
 
-def _interval_speed_bound(trajectory: Trajectory, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    return trajectory.speed_bounds(np.column_stack([lower, upper]).ravel())[::2]
-
-
 def certified_minimum(
     g: Callable[[np.ndarray], np.ndarray],
     lipschitz: Callable[[np.ndarray, np.ndarray], np.ndarray],
     times: np.ndarray,
+    *,
+    values: np.ndarray | None = None,
+    coarse: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
 ) -> tuple[float, bool]:
     """Smallest sampled value of g and whether g >= -POSITION_TOLERANCE is proven on [times[0], times[-1]].
 
-    ``lipschitz(a, b)`` bounds |dg/dt| on each interval [a_k, b_k].
+    ``lipschitz(a, b)`` bounds |dg/dt| on each interval [a_k, b_k]; ``coarse(a, b)``,
+    if given, is a cheaper (looser) bound tried first, so that ``lipschitz`` is
+    evaluated only on the intervals ``coarse`` leaves unproven. ``values`` are
+    g(times) when the caller has them already.
     """
-    values = g(times)
+    values = g(times) if values is None else values
     smallest = float(values.min())
+    if smallest < -POSITION_TOLERANCE:
+        return smallest, False
     lower, upper, g_lower, g_upper = times[:-1], times[1:], values[:-1], values[1:]
+    if coarse is not None:
+        open_ = (g_lower + g_upper - coarse(lower, upper) * (upper - lower)) / 2.0 < -POSITION_TOLERANCE
+        lower, upper, g_lower, g_upper = lower[open_], upper[open_], g_lower[open_], g_upper[open_]
     for depth in range(MAX_BISECTIONS + 1):
         if smallest < -POSITION_TOLERANCE:
             return smallest, False
+        if lower.size == 0:
+            return smallest, True
         bound = (g_lower + g_upper - lipschitz(lower, upper) * (upper - lower)) / 2.0
         open_ = bound < -POSITION_TOLERANCE
         if not open_.any():
@@ -111,22 +127,79 @@ def certified_minimum(
     return smallest, False
 
 
-def _malformed(problem: PlanningProblem, index: int, trajectory: Trajectory) -> str:
-    """Why the trajectory cannot be checked further (non-finite, wrong dimension), or ``""``."""
+class _SpeedBounds:
+    """Proven speed bounds of one trajectory: per piece (cheap, looser) and per interval (tighter).
+
+    ``piece(a, b)`` is the largest bound of the pieces that [a_k, b_k] touches
+    (times outside [0, duration] count as the first or last piece), from one
+    ``speed_bounds`` call on the breakpoints; ``interval(a, b)`` asks
+    ``speed_bounds`` for each interval itself.
+    """
+
+    def __init__(self, trajectory: Trajectory) -> None:
+        self.trajectory = trajectory
+        self.breakpoints = np.asarray(trajectory.breakpoints, dtype=float)
+        self.per_piece = np.asarray(trajectory.speed_bounds(self.breakpoints), dtype=float)
+
+    def _pieces(self, t: np.ndarray) -> np.ndarray:
+        return np.clip(np.searchsorted(self.breakpoints, t, side="right") - 1, 0, self.per_piece.shape[0] - 1)
+
+    def piece(self, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        first = self._pieces(lower)
+        last = self._pieces(np.maximum(lower, np.nextafter(upper, -np.inf)))
+        bounds = np.maximum(self.per_piece[first], self.per_piece[last])
+        for i in np.flatnonzero(last > first + 1):
+            bounds[i] = self.per_piece[first[i] : last[i] + 1].max()
+        return bounds
+
+    def interval(self, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """Bounds on disjoint intervals [lower_k, upper_k] (any order), each from the intervals' own chain bounds.
+
+        One ``speed_bounds`` call on the increasing sequence of their ends and of the
+        breakpoints between them, so that no interval of that partition spans a piece
+        (those would need every piece's bound); an asked-for interval gets the largest
+        bound of the partition intervals it covers (one, for a sub-interval of a grid).
+        """
+        order = np.argsort(lower)
+        lo, hi = lower[order], upper[order]
+        between = self.breakpoints[(self.breakpoints > lo[0]) & (self.breakpoints < hi[-1])]
+        knots = np.unique(np.concatenate([lo, hi, between]))
+        partition = np.append(np.asarray(self.trajectory.speed_bounds(knots), dtype=float), 0.0)
+        spans = np.column_stack([np.searchsorted(knots, lo), np.searchsorted(knots, hi)]).ravel()
+        bounds = np.empty(lower.shape[0])
+        bounds[order] = np.maximum.reduceat(partition, spans)[::2]
+        return bounds
+
+
+def _first_visit(positions: np.ndarray, cursor: int, waypoint: np.ndarray) -> int | None:
+    """Index of the first sample at or after ``cursor`` within POSITION_TOLERANCE of ``waypoint`` (windows that double)."""
+    window = 64
+    while cursor < positions.shape[0]:
+        chunk = positions[cursor : cursor + window]
+        hits = np.flatnonzero(np.linalg.norm(chunk - waypoint, axis=1) <= POSITION_TOLERANCE)
+        if hits.size:
+            return cursor + int(hits[0])
+        cursor += window
+        window *= 2
+    return None
+
+
+def _malformed(problem: PlanningProblem, index: int, trajectory: Trajectory) -> tuple[str, TrajectorySample | None]:
+    """Why the trajectory cannot be checked further (non-finite, wrong dimension) or ``""``, and its grid samples."""
     if not (math.isfinite(trajectory.duration) and trajectory.duration > 0):
-        return f"vehicle {index}: duration {trajectory.duration} is not a finite positive time"
+        return f"vehicle {index}: duration {trajectory.duration} is not a finite positive time", None
     sample = trajectory.sample(_grid(trajectory))
     if not all(np.all(np.isfinite(a)) for a in (sample.position, sample.velocity, sample.acceleration)):
-        return f"vehicle {index}: trajectory has non-finite samples"
+        return f"vehicle {index}: trajectory has non-finite samples", None
     if sample.position.shape[1] != problem.dim:
-        return f"vehicle {index}: trajectory has dimension {sample.position.shape[1]}, problem has {problem.dim}"
-    return ""
+        return f"vehicle {index}: trajectory has dimension {sample.position.shape[1]}, problem has {problem.dim}", None
+    return "", sample
 
 
-def _check_task(problem: PlanningProblem, index: int, trajectory: Trajectory, times: np.ndarray) -> list[str]:
+def _check_task(problem: PlanningProblem, index: int, trajectory: Trajectory, sample: TrajectorySample) -> list[str]:
+    """Continuity, end states, waypoints in order and the limits at the grid ``sample``."""
     task = problem.vehicles[index]
     name = f"vehicle {index}"
-    sample = trajectory.sample(times)
     violations = []
     defect = trajectory.continuity_defect()
     if defect > CONTINUITY_TOLERANCE:
@@ -142,13 +215,12 @@ def _check_task(problem: PlanningProblem, index: int, trajectory: Trajectory, ti
         error = float(np.linalg.norm(got - want))
         if error > tolerance:
             violations.append(f"{name}: {label} {np.round(got, 4)} misses {want} by {error:.3g}")
-    cursor = 0
+    cursor: int | None = 0
     for k, waypoint in enumerate(task.waypoints):
-        hits = np.flatnonzero(np.linalg.norm(sample.position[cursor:] - waypoint, axis=1) <= POSITION_TOLERANCE)
-        if hits.size == 0:
+        cursor = _first_visit(sample.position, cursor, waypoint)
+        if cursor is None:
             violations.append(f"{name}: waypoint {k} {waypoint} not visited in order")
             break
-        cursor += int(hits[0])
     speed = float(np.linalg.norm(sample.velocity, axis=1).max())
     acceleration = float(np.linalg.norm(sample.acceleration, axis=1).max())
     if speed > task.max_speed * (1 + LIMIT_TOLERANCE):
@@ -168,24 +240,26 @@ def verify_plan(problem: PlanningProblem, trajectories: tuple[Trajectory, ...]) 
     violations: list[str] = []
     max_speed = max_acceleration = 0.0
     clearance = separation = math.inf
-    malformed = [_malformed(problem, i, t) for i, t in enumerate(trajectories)]
-    if any(malformed):
-        return VerificationReport(False, math.nan, math.nan, math.nan, math.nan, tuple(m for m in malformed if m))
-    for index, trajectory in enumerate(trajectories):
-        times = _grid(trajectory)
-        violations += _check_task(problem, index, trajectory, times)
-        sample = trajectory.sample(times)
+    checked = [_malformed(problem, i, t) for i, t in enumerate(trajectories)]
+    if any(reason for reason, _ in checked):
+        return VerificationReport(False, math.nan, math.nan, math.nan, math.nan, tuple(r for r, _ in checked if r))
+    bounds = [_SpeedBounds(t) for t in trajectories]
+    for index, (trajectory, (_, sample)) in enumerate(zip(trajectories, checked)):
+        times = sample.time
+        violations += _check_task(problem, index, trajectory, sample)
         max_speed = max(max_speed, float(np.linalg.norm(sample.velocity, axis=1).max()))
         max_acceleration = max(max_acceleration, float(np.linalg.norm(sample.acceleration, axis=1).max()))
+        speed = bounds[index]
 
-        def speed(a: np.ndarray, b: np.ndarray, trajectory: Trajectory = trajectory) -> np.ndarray:
-            return _interval_speed_bound(trajectory, a, b)
-
-        def arena(t: np.ndarray, trajectory: Trajectory = trajectory) -> np.ndarray:
-            p = trajectory.sample(t).position
+        def arena_margin(p: np.ndarray) -> np.ndarray:
             return np.minimum(p - problem.arena_lower, problem.arena_upper - p).min(axis=1)
 
-        low, proven = certified_minimum(arena, speed, times)
+        def arena(t: np.ndarray, trajectory: Trajectory = trajectory) -> np.ndarray:
+            return arena_margin(trajectory.sample(t).position)
+
+        low, proven = certified_minimum(
+            arena, speed.interval, times, values=arena_margin(sample.position), coarse=speed.piece
+        )
         if not proven:
             violations.append(
                 f"vehicle {index}: leaves the arena by {max(-low, 0.0):.3g} m (or cannot be proven inside)"
@@ -193,11 +267,15 @@ def verify_plan(problem: PlanningProblem, trajectories: tuple[Trajectory, ...]) 
         if problem.obstacles:
             radius = problem.required_clearance(index)
 
-            def obstacle_gap(t: np.ndarray, trajectory: Trajectory = trajectory, radius: float = radius) -> np.ndarray:
-                p = trajectory.sample(t).position
+            def gap_at(p: np.ndarray, radius: float = radius) -> np.ndarray:
                 return np.min([o.signed_distance(p) for o in problem.obstacles], axis=0) - radius
 
-            low, proven = certified_minimum(obstacle_gap, speed, times)
+            def obstacle_gap(t: np.ndarray, trajectory: Trajectory = trajectory) -> np.ndarray:
+                return gap_at(trajectory.sample(t).position)
+
+            low, proven = certified_minimum(
+                obstacle_gap, speed.interval, times, values=gap_at(sample.position), coarse=speed.piece
+            )
             clearance = min(clearance, low)
             if not proven:
                 violations.append(f"vehicle {index}: obstacle clearance {low:.3g} m (negative or not proven >= 0)")
@@ -205,15 +283,16 @@ def verify_plan(problem: PlanningProblem, trajectories: tuple[Trajectory, ...]) 
         first, second = trajectories[i], trajectories[j]
         required = problem.required_separation(i, j)
 
-        def pair_gap(t: np.ndarray, first: Trajectory = first, second: Trajectory = second) -> np.ndarray:
-            return np.linalg.norm(first.sample(t).position - second.sample(t).position, axis=1)
+        def pair_gap(t: np.ndarray, first: Trajectory = first, second: Trajectory = second, required: float = required) -> np.ndarray:
+            return np.linalg.norm(first.sample(t).position - second.sample(t).position, axis=1) - required
 
-        def pair_speed(
-            a: np.ndarray, b: np.ndarray, first: Trajectory = first, second: Trajectory = second
-        ) -> np.ndarray:
-            return _interval_speed_bound(first, a, b) + _interval_speed_bound(second, a, b)
+        def pair_speed(a: np.ndarray, b: np.ndarray, i: int = i, j: int = j) -> np.ndarray:
+            return bounds[i].interval(a, b) + bounds[j].interval(a, b)
 
-        low, proven = certified_minimum(lambda t, r=required: pair_gap(t) - r, pair_speed, _grid(first, second))
+        def pair_piece_speed(a: np.ndarray, b: np.ndarray, i: int = i, j: int = j) -> np.ndarray:
+            return bounds[i].piece(a, b) + bounds[j].piece(a, b)
+
+        low, proven = certified_minimum(pair_gap, pair_speed, _grid(first, second), coarse=pair_piece_speed)
         separation = min(separation, low + required)
         if not proven:
             violations.append(

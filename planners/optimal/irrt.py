@@ -17,7 +17,7 @@ import numpy as np
 
 from formation_gym.errors import PlannerOptionError
 from formation_gym.planners.base import register
-from formation_gym.planners.optimal.sampling import SamplingAlgorithm, plan_path
+from formation_gym.planners.optimal.sampling import SamplingAlgorithm, load_ompl, plan_path
 from formation_gym.planners.path_timing import stop_and_go
 from formation_gym.planners.problem import PlanningProblem
 from formation_gym.planners.result import Plan, PlanStatus
@@ -36,6 +36,7 @@ class SamplingPlanner:
         self.algorithm = algorithm
         self.iterations = iterations
         self.name = algorithm.value
+        load_ompl()  # when the planner is made, so that its first plan does not pay the import
 
     def plan(self, problem: PlanningProblem, *, seed: int = 0, time_limit_s: float | None = None) -> Plan:
         """Plan every vehicle's route start -> waypoints -> goal, one OMPL run per leg."""

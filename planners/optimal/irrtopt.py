@@ -19,6 +19,10 @@ d_l), resampled to the N+1 steps and given radii (:mod:`.tube`), then the QP of
   waits: start delays (:class:`TubeBook`) are tried, the least conflicting
   first, ``MAX_HOLD_TRIES`` at most.
 
+When the coordination fails, the paths are re-planned once so that no two
+vehicles meet head-on in a stretch too narrow to pass (``IrrtOptPlanner._reroute``)
+and the coordination is tried again.
+
 ``Plan.objective`` is Σ_i J_k (as OPT*). The answer is optimal only within
 the tube around a sampled path, so the status is FEASIBLE, never OPTIMAL.
 ``iterations`` is the IRRT* budget; ``"auto"`` applies the rule of
@@ -28,6 +32,7 @@ the tube around a sampled path, so the status is FEASIBLE, never OPTIMAL.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import importlib.util
 import time
 
@@ -39,9 +44,8 @@ from formation_gym.planners.optimal.budget import iteration_budget
 from formation_gym.planners.optimal.coordination import Coordination, VehicleSolution, distributed, prioritised
 from formation_gym.planners.optimal.horizon import reject_waypoints, step_count
 from formation_gym.planners.optimal.orders import DerivativeOrder, objective_value
-from formation_gym.planners.optimal.sampling import SamplingAlgorithm, plan_path
-from formation_gym.planners.optimal.solvers import Solver, missing
-from formation_gym.planners.optimal.tube import Tube, between_samples_allowance, build_tube, build_tubes, resample
+from formation_gym.planners.optimal.sampling import PathResult, SamplingAlgorithm, load_ompl, plan_path
+from formation_gym.planners.optimal.tube import Tube, between_samples_allowance, build_tube, build_tubes, narrow_stretch_discs, resample
 from formation_gym.planners.problem import PlanningProblem
 from formation_gym.planners.result import Plan, PlanStatus
 from formation_gym.planners.trajectory import DiscreteDoubleIntegratorTrajectory
@@ -196,15 +200,21 @@ class IrrtOptPlanner:
         self.options = IrrtOptOptions(order=order, **options)
         self.name = "irrtopt" + "d" * int(order) + "acc"
         self._programs: dict[tuple, object] = {}
+        # Load the libraries when the planner is made, not in its first plan (tube_qp imports Clarabel).
+        self._absent = next((f"{name} is not installed; pip install {name}" for name in ("clarabel", "ompl")
+                             if importlib.util.find_spec(name) is None), None)
+        if self._absent is None:
+            load_ompl()
+            importlib.import_module("formation_gym.planners.optimal.tube_qp")
 
-    def _program(self, kind: str, problem: PlanningProblem, steps: int, size: int) -> object:
-        """The cached TubeQP (``size`` slots) or JointTubeQP (``size`` vehicles) for this problem's shape."""
+    def _program(self, kind: str, problem: PlanningProblem, steps: int, count: int = 1) -> object:
+        """The cached TubeQP ("single") or JointTubeQP ("joint", ``count`` vehicles) for this problem's shape."""
         from formation_gym.planners.optimal.tube_qp import JointTubeQP, TubeQP
 
-        key = (kind, size, steps, problem.dim, problem.dt, tuple(problem.arena_lower), tuple(problem.arena_upper))
+        key = (kind, count, steps, problem.dim, problem.dt, tuple(problem.arena_lower), tuple(problem.arena_upper))
         if key not in self._programs:
             args = (steps, problem.dim, problem.dt, self.options.order, problem.arena_lower, problem.arena_upper)
-            self._programs[key] = TubeQP(*args, size) if kind == "single" else JointTubeQP(size, *args)
+            self._programs[key] = TubeQP(*args) if kind == "single" else JointTubeQP(count, *args)
         return self._programs[key]
 
     def plan(self, problem: PlanningProblem, *, seed: int = 0, time_limit_s: float | None = None) -> Plan:
@@ -212,19 +222,16 @@ class IrrtOptPlanner:
         began = time.perf_counter()
         reject_waypoints(problem, self.name)
         steps = step_count(problem, self.name)
-        absent = missing(Solver.CLARABEL) or (None if importlib.util.find_spec("ompl") else "OMPL is not installed; pip install ompl")
-        if absent is not None:
-            return Plan.failure(PlanStatus.SOLVER_NOT_INSTALLED, method=self.name, solver=SOLVER_NAME, solve_time_s=0.0, reason=absent)
+        if self._absent is not None:
+            return Plan.failure(PlanStatus.SOLVER_NOT_INSTALLED, method=self.name, solver=SOLVER_NAME, solve_time_s=0.0, reason=self._absent)
         deadline = None if time_limit_s is None else began + time_limit_s
         budgets = [
             iteration_budget(problem, v) if self.options.iterations == "auto" else int(self.options.iterations)
             for v in range(len(problem.vehicles))
         ]
-        paths = []
+        paths: list[np.ndarray] = []
         for vehicle in range(len(problem.vehicles)):
-            left = None if deadline is None else max(0.0, deadline - time.perf_counter())
-            path = plan_path(problem, vehicle, SamplingAlgorithm.INFORMED_RRT_STAR, seed=seed + 7919 * vehicle,
-                             iterations=budgets[vehicle], time_limit_s=left)
+            path = self._path(problem, vehicle, budgets[vehicle], seed, deadline)
             if not path.exact:
                 return self._fail(began, f"vehicle {vehicle}: IRRT* found no path in {path.iterations} iterations")
             paths.append(path.points)
@@ -236,18 +243,17 @@ class IrrtOptPlanner:
                 return self._fail(began, f"vehicle {vehicle}: tube empty at steps {book.tube(vehicle, 0).empty_steps}")
         sampled = time.perf_counter()
         count = len(problem.vehicles)
-        if count > 1 and self.options.coordination is Coordination.CENTRALISED:
-            solutions, iterations, reason = self._joint(problem, steps, book, deadline)
-        else:
-            solve_one = self._vehicle_solver(problem, steps, book)
-            if self.options.coordination is Coordination.DISTRIBUTED:
-                result = distributed(count, solve_one, deadline, self.options.rounds)
-            else:
-                result = prioritised(count, solve_one, deadline)
-            solutions, iterations = list(result.solutions), result.rounds
-            reason = "" if result.failure is None else result.failure.reason
+        solutions, iterations, reason = self._coordinate(problem, steps, book, deadline)
+        rerouted: list[int] = []
+        if not solutions and count > 1 and (deadline is None or time.perf_counter() < deadline):
+            first_reason = reason
+            book, rerouted = self._reroute(problem, book, budgets, seed, deadline)
+            if rerouted:
+                solutions, iterations, reason = self._coordinate(problem, steps, book, deadline)
+                reason = f"vehicles {rerouted} re-routed around narrow stretches after: {first_reason}" + (f"; {reason}" if reason else "")
         if not solutions:
             return self._fail(began, reason)
+        paths = book.paths
         finished = time.perf_counter()
         tubes = [book.tube(v, book.chosen[v]) for v in range(count)]
         details = {
@@ -255,6 +261,7 @@ class IrrtOptPlanner:
             "irrt_path_length_m": float(sum(np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for p in paths)),
             "irrt_time_s": sampled - began, "qp_time_s": finished - sampled, "coordination_iterations": float(iterations),
             "min_tube_radius_m": float(min(t.radii.min() for t in tubes)), "max_hold_steps": float(max(book.chosen)),
+            "rerouted_vehicles": float(len(rerouted)),
         }
         plan = Plan(
             PlanStatus.FEASIBLE, tuple(s.trajectory for s in solutions), self.name, SOLVER_NAME, finished - began,
@@ -262,6 +269,65 @@ class IrrtOptPlanner:
             reason="optimal within the IRRT* tube only" + (f"; {reason}" if reason else ""), details=details,
         )
         return verified(problem, plan)
+
+    def _path(
+        self, problem: PlanningProblem, vehicle: int, budget: int, seed: int, deadline: float | None
+    ) -> PathResult:
+        """IRRT* for ``vehicle`` on ``problem`` (its own seed: ``seed`` + 7919 ``vehicle``), within the deadline."""
+        left = None if deadline is None else max(0.0, deadline - time.perf_counter())
+        return plan_path(problem, vehicle, SamplingAlgorithm.INFORMED_RRT_STAR, seed=seed + 7919 * vehicle,
+                         iterations=budget, time_limit_s=left)
+
+    def _coordinate(
+        self, problem: PlanningProblem, steps: int, book: TubeBook, deadline: float | None
+    ) -> tuple[list[VehicleSolution], int, str]:
+        """The formation's solutions in the option's coordination mode (empty on failure), iterations, a note."""
+        count = len(book.paths)
+        if count > 1 and self.options.coordination is Coordination.CENTRALISED:
+            return self._joint(problem, steps, book, deadline)
+        solve_one = self._vehicle_solver(problem, steps, book)
+        if self.options.coordination is Coordination.DISTRIBUTED:
+            result = distributed(count, solve_one, deadline, self.options.rounds)
+        else:
+            result = prioritised(count, solve_one, deadline)
+        return list(result.solutions), result.rounds, "" if result.failure is None else result.failure.reason
+
+    def _reroute(
+        self, problem: PlanningProblem, book: TubeBook, budgets: list[int], seed: int, deadline: float | None
+    ) -> tuple[TubeBook, list[int]]:
+        """New paths after a failed coordination: each vehicle in index order avoids the others' narrow stretches.
+
+        The IRRT* paths of two vehicles that meet head-on in the same narrow
+        stretch (both round the same side of an obstacle) leave them no room to
+        pass: one would have to wait until the other has cleared the stretch,
+        longer than the horizon allows. Here vehicle v is re-planned with the
+        narrow stretches of vehicles 0..v-1 (:func:`~.tube.narrow_stretch_discs`)
+        as extra obstacles, so it takes another way round where there is one; a
+        vehicle whose re-plan finds no path (or whose new tube is empty) keeps
+        its path. Returns the new book and the re-routed vehicles.
+        """
+        paths, rerouted = list(book.paths), []
+        for vehicle in range(1, len(paths)):
+            current = TubeBook(problem, book.steps, paths, book.cap)
+            discs = tuple(
+                disc
+                for other in range(vehicle)
+                for disc in narrow_stretch_discs(
+                    current.tube(other, 0), self._distance(problem, vehicle, other), problem.planning_margin(vehicle)
+                )
+            )
+            if not discs:
+                continue
+            path = self._path(dataclasses.replace(problem, obstacles=problem.obstacles + discs), vehicle, budgets[vehicle], seed, deadline)
+            candidate = [*paths[:vehicle], path.points, *paths[vehicle + 1 :]]
+            if path.exact and not TubeBook(problem, book.steps, candidate, book.cap).tube(vehicle, 0).empty_steps:
+                paths = candidate
+                rerouted.append(vehicle)
+        if not rerouted:
+            return book, []
+        fresh = TubeBook(problem, book.steps, paths, book.cap)
+        fresh.prepare()
+        return fresh, rerouted
 
     def _fail(self, began: float, reason: str) -> Plan:
         return Plan.failure(PlanStatus.NO_SOLUTION_FOUND, method=self.name, solver=SOLVER_NAME,
@@ -284,7 +350,7 @@ class IrrtOptPlanner:
         normal variants, until a QP is feasible; then re-linearises about its
         own solution ``scp_iterations`` - 1 more times, keeping the cheapest.
         """
-        qp = self._program("single", problem, steps, max(1, len(book.paths) - 1))
+        qp = self._program("single", problem, steps)
         latest: dict[int, np.ndarray] = {}
 
         def rows(vehicle: int, guess: np.ndarray, moving: dict[int, np.ndarray], variant: float) -> list:
@@ -371,7 +437,7 @@ class IrrtOptPlanner:
                 set_tubes()
                 note = "joint SCP started from the prioritised plan"
                 continue
-            current = [self._solution(problem, v, joint.blocks[v].x.acceleration.value) for v in range(count)]
+            current = [self._solution(problem, v, joint.accelerations_of(v)) for v in range(count)]
             if best and sum(s.objective for s in current) >= sum(s.objective for s in best) * (1 - 1e-4):
                 best = current if sum(s.objective for s in current) < sum(s.objective for s in best) else best
                 break

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import importlib
+import importlib.util
 import time
 
 import numpy as np
@@ -75,6 +77,18 @@ def _drop_collinear(points: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:
             kept.append(b)
     kept.append(points[-1])
     return np.array(kept)
+
+
+def load_ompl() -> bool:
+    """Import OMPL's modules now (about 25 ms, once per process) if it is installed; whether it is.
+
+    Planners call this when they are made, so that their first ``plan`` does not pay the import.
+    """
+    if importlib.util.find_spec("ompl") is None:
+        return False
+    for module in ("ompl.base", "ompl.geometric", "ompl.util"):
+        importlib.import_module(module)
+    return True
 
 
 def plan_path(

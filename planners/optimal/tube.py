@@ -34,7 +34,7 @@ import dataclasses
 import numpy as np
 
 from formation_gym.planners.optimal.geometry import segment_clearance
-from formation_gym.planners.problem import Obstacle
+from formation_gym.planners.problem import Cylinder, Obstacle
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,6 +57,19 @@ def resample(points: np.ndarray, steps: int, hold: int = 0) -> np.ndarray:
 def between_samples_allowance(max_acceleration: float, dt: float) -> float:
     """Largest distance (m) of the flown arc from the chord of one step: r̈_max δt² / 8."""
     return max_acceleration * dt * dt / 8.0
+
+
+def arena_bounds(
+    lower: np.ndarray, upper: np.ndarray, start: np.ndarray, goal: np.ndarray, max_acceleration: float, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The arena [lower, upper] (m) shrunk by e = r̈_max δt² / 8 for the samples r_t, so that the flown arcs stay inside.
+
+    The arc of one step leaves its chord by at most ||u|| δt² / 8, and the chord
+    lies in the (convex) box of its end samples. The bounds are never tightened
+    past the start or goal themselves.
+    """
+    e = between_samples_allowance(max_acceleration, dt)
+    return np.minimum(lower + e, np.minimum(start, goal)), np.maximum(upper - e, np.maximum(start, goal))
 
 
 def build_tube(
@@ -95,3 +108,28 @@ def build_tubes(
         radii = np.minimum(np.concatenate([c[:1], c]), np.concatenate([c, c[-1:]]))
         tubes.append(Tube(c_points, np.maximum(radii, 0.0), tuple(int(t) for t in np.flatnonzero(c <= 0.0))))
     return tubes
+
+
+def narrow_stretch_discs(tube: Tube, distance: float, growth: float) -> tuple[Cylinder, ...]:
+    """Discs (cylinders in 3D) over the stretches of ``tube`` too narrow for another vehicle to pass its owner.
+
+    A chord p_t p_{t+1} is *narrow* when r_t = max(ρ_t, ρ_{t+1}) < ``distance`` (the
+    pair's separation-row offset d, m): the owner flies within r_t of the chord,
+    and the free space there has no room for a second vehicle beside it. A
+    second vehicle whose path keeps r_t + d from the chord can pass the owner at
+    any time. The discs are raw obstacles for a sampling planner that grows
+    them by ``growth`` (its planning margin, m): radius r_t + d - growth (at
+    least 1 mm), centres along the chord at most a quarter of the grown radius
+    apart, so their union covers the chord's r_t + d neighbourhood to within 1 %.
+    """
+    centres, radii = tube.centres, tube.radii
+    discs: list[Cylinder] = []
+    for t in np.flatnonzero(np.maximum(radii[:-1], radii[1:]) < distance):
+        reach = max(radii[t], radii[t + 1]) + distance
+        a, b = centres[t], centres[t + 1]
+        count = int(np.ceil(4.0 * np.linalg.norm(b - a) / reach)) + 1
+        radius = max(reach - growth, 1e-3)
+        for point in np.linspace(a, b, count):
+            span = () if point.shape[0] == 2 else (point[2] - radius, point[2] + radius)
+            discs.append(Cylinder(point[:2], radius, *span))
+    return tuple(discs)

@@ -20,6 +20,7 @@ from formation_gym.planners import (
 )
 from formation_gym.planners.problem import random_field, swap_problem, thesis_scenario
 from formation_gym.planners.trajectory import PiecewisePolynomial
+from formation_gym.planners.verify import _grid as verifier_grid
 
 
 def _bang_bang(start: np.ndarray, goal: np.ndarray, duration: float, dt: float) -> DiscreteDoubleIntegratorTrajectory:
@@ -163,3 +164,24 @@ def test_random_field_is_seeded_and_keeps_ends_clear() -> None:
     ]
     ends = np.vstack([np.vstack([v.start, v.goal]) for v in first.vehicles])
     assert all(np.all(o.signed_distance(ends) > 1.0) for o in first.obstacles)
+
+
+def test_a_minimum_snap_curve_clipping_a_small_obstacle_between_samples_is_caught() -> None:
+    """A 100-waypoint minimum-snap curve and a 1 cm cylinder on it halfway between two grid samples.
+
+    Most intervals are proven by the per-piece speed bound; the clip must still be found.
+    """
+    steps = np.random.default_rng(100).normal(size=(99, 3))
+    route = np.vstack([np.zeros(3), np.cumsum(steps / np.linalg.norm(steps, axis=1, keepdims=True), axis=0)])
+    task = VehicleTask(start=route[0], goal=route[-1], waypoints=route[1:-1], max_speed=2.0, max_acceleration=2.0)
+    arena = {"dim": 3, "arena_lower": route.min(axis=0) - 1.0, "arena_upper": route.max(axis=0) + 1.0}
+    trajectory = make_planner("min_snap").fit_vehicle(task)[0].trajectory
+    grid = verifier_grid(trajectory)
+    k = grid.shape[0] // 2
+    centre = trajectory.sample(np.array([(grid[k] + grid[k + 1]) / 2.0])).position[0]
+    pillar = Cylinder(center=centre[:2], radius=0.01, z_min=centre[2] - 0.01, z_max=centre[2] + 0.01)
+    assert np.all(pillar.signed_distance(trajectory.sample(grid).position) > 0.0), "the clip must fall between samples"
+    assert verify_plan(PlanningProblem((task,), (), **arena), (trajectory,)).ok
+    report = verify_plan(PlanningProblem((task,), (pillar,), **arena), (trajectory,))
+    assert not report.ok and report.min_obstacle_clearance < 0
+    assert any("obstacle" in v for v in report.violations)
