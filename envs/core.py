@@ -132,19 +132,16 @@ class StepResult(NamedTuple):
     status: list[int]
 
 
-class FlightCore:
-    """A task flown by N vehicles in one flight stack, one agent step at a time (module docstring).
-
-    Args:
-        task: The task.
-        options: How it is flown.
-        default_effects: The effects when ``options.effects`` is None.
+class CoreSetup:
+    """The checked options and the flight stack of a core: ``copies`` copies of a task's vehicles in one stack
+    (copies > 1: the vehicles of a vector env's envs, which do not see each other; see
+    :class:`~formation_gym.envs.vector_core.VectorCore`).
 
     Raises:
         ConfigError: An option out of its range or of the wrong kind, naming it.
     """
 
-    def __init__(self, task: Task, options: FlightOptions, default_effects: Iterable[str | AeroEffect]) -> None:
+    def __init__(self, task: Task, options: FlightOptions, default_effects: Iterable[str | AeroEffect], copies: int = 1) -> None:
         self.action_type = enum_option(ActionType, "action_type", options.action_type)
         backend = enum_option(Backend, "backend", options.backend)
         render_mode = options.render_mode
@@ -157,11 +154,10 @@ class FlightCore:
         time_limit_s = options.time_limit_s
         if time_limit_s is not None and not number_in(time_limit_s, 1e-9, np.inf):
             raise ConfigError("time_limit_s", time_limit_s, "must be a finite number of seconds > 0, or None")
-        self.task = task
         self.options = options
         self.render_mode = render_mode
         self.time_limit_s = float(task.time_limit_s if time_limit_s is None else time_limit_s)
-        self.num_vehicles = task.num_agents
+        self.num_vehicles = task.num_agents * copies
         self.stack: FlightStack = build_stack(
             task.world_spec(), num_vehicles=self.num_vehicles,
             effects=default_effects if options.effects is None else options.effects, wind=options.wind,
@@ -172,6 +168,30 @@ class FlightCore:
         self.ticks_per_step = ticks_per_agent_step(self.stack, options.agent_hz)
         self.stack.controller.set_packet_period(self.ticks_per_step * self.stack.dt)  # one packet per agent step
         self.codec = ActionCodec(self.action_type, self.stack.vehicle, self.stack.controller, task.arena())
+
+    def require_open(self, what: str) -> None:
+        """Raise :class:`~formation_gym.errors.EnvClosedError` naming ``what`` after :meth:`close`."""
+        self.stack.world.require_open(what)
+
+    def close(self) -> None:
+        self.stack.close()
+
+
+class FlightCore(CoreSetup):
+    """A task flown by N vehicles in one flight stack, one agent step at a time (module docstring).
+
+    Args:
+        task: The task.
+        options: How it is flown.
+        default_effects: The effects when ``options.effects`` is None.
+
+    Raises:
+        ConfigError: An option out of its range or of the wrong kind, naming it.
+    """
+
+    def __init__(self, task: Task, options: FlightOptions, default_effects: Iterable[str | AeroEffect]) -> None:
+        super().__init__(task, options, default_effects)
+        self.task = task
         self.time_s = 0.0
         """Seconds since the last reset."""
         self.steps = 0
@@ -189,11 +209,8 @@ class FlightCore:
     def horizon_steps(self) -> int:
         """Agent steps of an episode that runs to truncation: the time limit at the agent rate (or ``max_steps``,
         if set and sooner), counted as :meth:`advance` counts time."""
-        step_s, time_s, steps = self.ticks_per_step * self.stack.dt, 0.0, 0
-        while time_s < self.time_limit_s - TIME_LIMIT_SLACK_S and (self.max_steps is None or steps < self.max_steps):
-            time_s += step_s
-            steps += 1
-        return steps
+        steps = horizon_steps(self.ticks_per_step * self.stack.dt, self.time_limit_s)
+        return steps if self.max_steps is None else min(steps, self.max_steps)
 
     def reset(self, rng: np.random.Generator) -> VehicleStates:
         """A new episode: the task's start, the firmware at power-on (armed by the first delivered action)."""
@@ -203,16 +220,11 @@ class FlightCore:
         self._arena_low = [float(value) - ARENA_MARGIN_M for value in arena.lower]
         self._arena_high = [float(value) + ARENA_MARGIN_M for value in arena.upper]
         states = self.stack.reset(start.positions, start.yaws, rng)
-        self.task.prepare_controller(self.stack.controller)
         self._arm_pending = True
         self.time_s = 0.0
         self.steps = 0
         self._started = self.running = True
         return states
-
-    def require_open(self, what: str) -> None:
-        """Raise :class:`~formation_gym.errors.EnvClosedError` naming ``what`` after :meth:`close`."""
-        self.stack.world.require_open(what)
 
     def require_running(self) -> None:
         """Raise unless a step may be taken now.
@@ -259,7 +271,7 @@ class FlightCore:
             by_vehicle = [[] for _ in range(self.num_vehicles)]
             for event in collisions:
                 by_vehicle[event.vehicle].append(event)
-        outcomes = self._outcomes(states, by_vehicle, status)
+        outcomes = vehicle_outcomes(states.rows, by_vehicle, status, self.stack.meter.depleted.tolist(), self._arena_low, self._arena_high)
         outcome = None
         if outcomes.count(None) != len(outcomes):
             outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)
@@ -284,19 +296,28 @@ class FlightCore:
         """What is flown, as plain data for result files: the task, the energy recipe and the controller ABI."""
         return {"task": self.task.describe(), "energy": self.stack.meter.describe(), "controller_abi": ABI_VERSION}
 
-    def close(self) -> None:
-        self.stack.close()
 
-    def _outcomes(
-        self, states: VehicleStates, by_vehicle: list[list[CollisionEvent]] | None, status: list[int]
-    ) -> list[Outcome | None]:
-        """Each vehicle's terminal outcome this step, if any, from its collisions, its firmware ``status`` word
-        (crash flag), the arena (with its margin) and its battery."""
-        depleted = self.stack.meter.depleted.tolist()
-        (x_low, y_low, z_low), (x_high, y_high, z_high) = self._arena_low, self._arena_high
-        outside = [not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high) for row in states.rows]
-        crashed = [bool(word & CRASHED_BIT) for word in status]
-        if by_vehicle is None and not (any(crashed) or any(outside) or any(depleted)):
-            return [None] * len(status)
-        events = by_vehicle or [[] for _ in status]
-        return [outcome_of(tuple(events[i]), crashed[i], outside[i], depleted[i]) for i in range(len(status))]
+def horizon_steps(step_s: float, time_limit_s: float) -> int:
+    """Agent steps of ``step_s`` s until an episode reaches ``time_limit_s`` s, the clock summed step by step as
+    the cores sum it (so the count agrees with their truncation to the bit)."""
+    time_s, steps = 0.0, 0
+    while time_s < time_limit_s - TIME_LIMIT_SLACK_S:
+        time_s += step_s
+        steps += 1
+    return steps
+
+
+def vehicle_outcomes(
+    rows: list[list[float]], by_vehicle: list[list[CollisionEvent]] | None, status: list[int], depleted: list[bool],
+    arena_low: list[float], arena_high: list[float],
+) -> list[Outcome | None]:
+    """Each vehicle's terminal outcome this step, if any, from its collisions (``by_vehicle``: None for none),
+    its firmware ``status`` word (crash flag), the arena box (with its margin, m) its packed state ``rows`` must
+    stay in, and its battery."""
+    (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
+    outside = [not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high) for row in rows]
+    crashed = [bool(word & CRASHED_BIT) for word in status]
+    if by_vehicle is None and not (any(crashed) or any(outside) or any(depleted)):
+        return [None] * len(status)
+    events = by_vehicle or [[] for _ in status]
+    return [outcome_of(tuple(events[i]), crashed[i], outside[i], depleted[i]) for i in range(len(status))]

@@ -3,10 +3,10 @@
 A task is a small object over N vehicles (N = 1 for the single-UAV tasks);
 arrays are (N, ...) in vehicle order. The env core
 (:class:`~formation_gym.envs.core.FlightCore`) composes it with the flight
-stack and the action codec. Call order per episode: :meth:`Task.reset`, then
-:meth:`Task.prepare_controller` (after the firmware reset); per agent step
-:meth:`Task.links_lost` (before the actions are sent) and :meth:`Task.evaluate`
-(after the step's controller ticks). What the agents see is the concern of
+stack and the action codec. Call order per episode: :meth:`Task.reset`; per
+agent step :meth:`Task.links_lost` (before the actions are sent) and
+:meth:`Task.evaluate` (after the step's controller ticks). A task never touches
+the world or the firmware: it sees the vehicles' states and the step's trace. What the agents see is the concern of
 the two task kinds: :class:`~formation_gym.envs.single.task.SingleTask` gives
 one :class:`~formation_gym.envs.single.task.Target`,
 :class:`~formation_gym.envs.formation.tasks.FormationTask` a
@@ -30,7 +30,6 @@ import numpy as np
 from formation_gym.envs.actions import Arena
 from formation_gym.envs.tick_trace import TickTrace
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
-from formation_gym.firmware import FlightController
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,9 +94,6 @@ class Task(abc.ABC):
     ) -> Verdict:
         """Rewards, success and progress after an agent step at ``time_s`` (s since reset); ``trace`` holds its
         ticks (``states`` is its last tick's), from which a successful step names its completion tick."""
-
-    def prepare_controller(self, controller: FlightController) -> None:
-        """Hook run after the firmware reset (default: nothing), e.g. to upload an on-board mission."""
 
     def links_lost(self, time_s: float) -> np.ndarray:
         """(N,) bool: whose radio uplink is down at ``time_s`` (s since reset); their actions are then not

@@ -2,11 +2,8 @@
 
 A :class:`SingleTask` is a :class:`~formation_gym.envs.task.Task` of one
 vehicle; :class:`~formation_gym.envs.single.env.SingleUAVEnv` flies it on the
-env core and shows the agent :meth:`SingleTask.target`. The task never touches
-pybullet or the firmware directly except through
-:meth:`~formation_gym.envs.task.Task.prepare_controller` (e.g. to upload an
-on-board mission). Its :meth:`~formation_gym.envs.task.Task.evaluate` returns a
-:class:`TaskStep`.
+env core and shows the agent :meth:`SingleTask.target`. Its
+:meth:`~formation_gym.envs.task.Task.evaluate` returns a :class:`TaskStep`.
 """
 
 from __future__ import annotations
