@@ -179,6 +179,14 @@ def die_with_parent(parent_pid: int) -> None:
         os._exit(1)
 
 
+def init_worker(parent_pid: int) -> None:
+    """Pool initializer: :func:`die_with_parent`, and one torch thread per worker (``OMP_NUM_THREADS=1``, read when
+    a job first imports torch to fly an RL policy; torch's default, a thread per core, contends with the other
+    workers' physics). Ray sets the same for its ``num_cpus=1`` tasks."""
+    die_with_parent(parent_pid)
+    os.environ["OMP_NUM_THREADS"] = "1"
+
+
 def _run_processes(jobs: list[Job], workers: int) -> Iterator[tuple[int, Outcome]]:
     if workers == 1:
         yield from enumerate(map(attempt, jobs))
@@ -188,7 +196,7 @@ def _run_processes(jobs: list[Job], workers: int) -> Iterator[tuple[int, Outcome
     # die_with_parent: the workers end when this process ends, even by SIGKILL (the kernel's death signal
     # follows the thread that spawned them: this one, which holds the pool until every job is done).
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                             initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
+                             initializer=init_worker, initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(attempt, job): index for index, job in enumerate(jobs)}
         for future in as_completed(futures):
             index = futures[future]

@@ -3,14 +3,15 @@
 Fields (YAML keys)::
 
     name: ppo_hover                     # run name (default: the file's stem)
-    env_id: formation_gym/Hover-v0      # a Gymnasium id, or a formation module, e.g. formation_swap_v0
+    env_id: formation_gym/Hover-v0      # a Gymnasium id, or a formation id, e.g. formation_gym/FormationSwap-v0
     env_kwargs: {action_type: position} # passed to gym.make / parallel_env
     algo: PPO                           # PPO or SAC (formations: PPO, parameter-shared)
     policy: MlpPolicy
     hyperparameters: {n_steps: 1024}    # keyword arguments of the SB3 algorithm
     total_timesteps: 200000             # env steps (formations: agent steps, N per env step)
     seed: 0
-    n_envs: 1                           # copies of a single-UAV env in a DummyVecEnv
+    n_envs: 1                           # copies of a single-UAV env in one VecEnv
+    vec_env: dummy                      # dummy: the copies step in this process; subproc: one worker process each
     eval: {every_steps: 20000, episodes: 20, success_threshold: 0.8}
 """
 
@@ -24,6 +25,7 @@ from typing import Any
 import yaml
 
 from formation_gym.errors import ConfigError
+from formation_gym.registration import FORMATION_ENVS
 
 
 class Algorithm(enum.Enum):
@@ -31,6 +33,18 @@ class Algorithm(enum.Enum):
 
     PPO = "PPO"
     SAC = "SAC"
+
+
+class VecEnvKind(enum.Enum):
+    """Where the ``n_envs`` copies of a single-UAV env step: SB3's DummyVecEnv or SubprocVecEnv."""
+
+    DUMMY = "dummy"
+    SUBPROC = "subproc"
+
+
+def is_formation_env(env_id: str) -> bool:
+    """Whether ``env_id`` names a registered formation env (its id or its module)."""
+    return env_id in FORMATION_ENVS or env_id in FORMATION_ENVS.values()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,18 +78,21 @@ class TrainConfig:
     total_timesteps: int = 100_000
     seed: int = 0
     n_envs: int = 1
+    vec_env: VecEnvKind = VecEnvKind.DUMMY
     eval: EvalSettings = EvalSettings()
     source: str | None = None
 
     @property
     def is_formation(self) -> bool:
-        """A formation module name (no ``/``) rather than a Gymnasium id."""
-        return "/" not in self.env_id
+        """A formation env (an id of :data:`~formation_gym.registration.FORMATION_ENVS` or its module) rather than
+        a Gymnasium id."""
+        return is_formation_env(self.env_id)
 
     def to_dict(self) -> dict[str, Any]:
         """The YAML-ready form (what the checkpoint sidecar stores)."""
         data = dataclasses.asdict(self)
         data["algo"] = self.algo.value
+        data["vec_env"] = self.vec_env.value
         data.pop("source")
         return data
 
@@ -99,13 +116,21 @@ def config_from_dict(data: dict[str, Any], *, source: str, default_name: str) ->
     if unknown:
         raise ConfigError(unknown[0], data[unknown[0]], f"unknown key; known: {', '.join(sorted(known))}", source)
     if not isinstance(data.get("env_id"), str):
-        raise ConfigError("env_id", data.get("env_id"), "a Gymnasium id or a formation module name is required", source)
+        raise ConfigError("env_id", data.get("env_id"), "a Gymnasium id or a formation id (or module name) is required", source)
     try:
         algo = Algorithm(str(data.get("algo", "PPO")).upper())
     except ValueError:
         raise ConfigError("algo", data.get("algo"), f"must be one of {[item.value for item in Algorithm]}", source) from None
-    if "/" not in data["env_id"] and algo is not Algorithm.PPO:
+    if is_formation_env(data["env_id"]) and algo is not Algorithm.PPO:
         raise ConfigError("algo", algo.value, "formations train parameter-shared PPO only", source)
+    try:
+        vec_env = VecEnvKind(str(data.get("vec_env", "dummy")).lower())
+    except ValueError:
+        raise ConfigError("vec_env", data.get("vec_env"), f"must be one of {[item.value for item in VecEnvKind]}",
+                          source) from None
+    if is_formation_env(data["env_id"]) and vec_env is not VecEnvKind.DUMMY:
+        raise ConfigError("vec_env", vec_env.value, "formations step their agents in one ParallelEnv, in this process",
+                          source)
     for field in ("env_kwargs", "hyperparameters", "eval"):
         if not isinstance(data.get(field, {}), dict):
             raise ConfigError(field, data[field], "must be a mapping", source)
@@ -133,6 +158,7 @@ def config_from_dict(data: dict[str, Any], *, source: str, default_name: str) ->
         total_timesteps=_positive_int("total_timesteps", data.get("total_timesteps", 100_000), source),
         seed=seed,
         n_envs=_positive_int("n_envs", data.get("n_envs", 1), source),
+        vec_env=vec_env,
         eval=EvalSettings(**eval_data),
         source=source,
     )
