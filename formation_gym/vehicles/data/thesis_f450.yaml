@@ -18,7 +18,7 @@ airframe:
   max_rotor_speed: {value: 7200, unit: rpm, source: "thesis Table 4.1"}
   min_rotor_speed: {value: 1000, unit: rpm, source: "typical armed idle of an A2212 on a 30 A ESC (estimate)"}
   motor_time_constant: {value: 0.0136, unit: s, source: "flyeval.com DJI-450 parameter set (ArduPilot MATLAB SITL example)"}
-  rotor_radius: {value: 5, unit: in, source: "10-inch propeller (thesis §4)"}
+  rotor_radius: {value: 5, unit: in, source: "10-inch propeller (thesis §5.1, Table 4.1)"}
   body_drag_area:
     value: [0.03, 0.03, 0.06]
     unit: m^2
@@ -30,8 +30,8 @@ airframe:
   collision_radius: {value: 0.352, unit: m, source: "arm length + rotor radius"}
   collision_height: {value: 0.10, unit: m, source: "F450 frame with battery (estimate)"}
 battery:
-  cells: {value: 3, unit: "1", source: "thesis §4: 3-cell LiPo (Turnigy Graphene 3000 mAh 15C)"}
-  capacity: {value: 3000, unit: mAh, source: "thesis §4"}
+  cells: {value: 3, unit: "1", source: "thesis §5.1, Table 4.1: 3-cell LiPo (Turnigy Graphene 3000 mAh 15C)"}
+  capacity: {value: 3000, unit: mAh, source: "thesis §5.1, Table 4.1"}
   cell_internal_resistance:
     value: 10
     unit: mohm
@@ -60,6 +60,6 @@ powertrain:
     value: 3.0
     unit: W
     source: "estimate: STM32F103, MPU6050, HMC5883L, MS5611, NEO-M8 GPS, FS-iA6B receiver, APC220 radio and a 5 V BEC (about 1.5 W) plus the on-board data/4G unit of thesis §1"
-  motor_kv: {value: 1000, unit: rpm/V, source: "thesis §4: A2212 1000 kV"}
+  motor_kv: {value: 1000, unit: rpm/V, source: "thesis §5.1, Table 4.1: A2212 1000 kV"}
   motor_winding_resistance: {value: 0.12, unit: ohm, source: "A2212 1000 kV vendor-style tables give 0.10-0.15 ohm; mid value"}
   motor_no_load_current: {value: 0.5, unit: A, source: "A2212 1000 kV vendor tables: 0.5 A at 10 V"}
