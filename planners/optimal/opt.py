@@ -4,22 +4,31 @@ One builder, parametrised by the derivative order k (:mod:`.program`):
 
     min Σ_i J_k(u^i)  s.t.  double-integrator dynamics, fixed end states, arena,
                             ||ṙ^i_t|| <= ṙ_max, ||u^i_t|| <= r̈_max,
-                            big-M box / polygon avoidance of every obstacle inflated by
+                            avoidance of every box / polygon inflated by
                             the body radius + d_l, d_l = (ṙ_max δt / 2) sin(π/4),
                             pairwise separation disjunction with d_ij = (ṙ^i_max + ṙ^j_max) δt
 
-(:mod:`.disjunctions`). Solvers: SCIP (pyscipopt) on the mixed-integer SOCP as
-written, default relative gap 1e-4 (MOSEK's default; SCIP's own 0 makes
-δt = 0.2 s run for minutes); or the MILP variant (L1 objective, inscribed
-polygonal norm bounds) on HiGHS. ``Plan.objective`` is always the squared J_k
-of the returned trajectory (for the MILP variant too, so the two are
-comparable); ``details["solver_objective"]`` is what the solver minimised and
-``Plan.gap`` refers to that. OPTIMAL means optimal to ``gap``.
+(:mod:`.disjunctions`). Solvers, all exact to the relative ``gap`` (default
+1e-4, MOSEK's default):
+
+* ``"bnb"`` (default): the disjunctive branch-and-bound of
+  :mod:`.branch_and_bound` on the mixed-integer SOCP as written (each node a
+  convex QP with cone constraints on Clarabel, branching on which face of an obstacle or pair holds);
+* ``"scip"`` (pyscipopt): the same MISOCP as big-M rows with binaries;
+* ``"highs"``: the MILP variant (L1 objective, inscribed polygonal norm bounds).
+
+``formulation`` chooses the disjunctions: ``"tight"`` (default; dropped where
+the reach sets prove them implied, one M per row) or ``"reference"`` (every
+step and face, one global M: the earlier model, kept for comparison); both
+have the same feasible set. ``Plan.objective`` is always the squared J_k of the
+returned trajectory (for the MILP variant too, so the two are comparable);
+``details["solver_objective"]`` is what the solver minimised and ``Plan.gap``
+refers to that. OPTIMAL means optimal to ``gap``.
 
 Formations: ``coordination`` CENTRALISED solves one joint problem (the thesis);
 PRIORITISED and DISTRIBUTED (:mod:`.coordination`) solve one single-vehicle
-MIQP per vehicle with the others' plans as moving obstacles (cvxpy Parameters,
-so a re-solve in a later round only swaps numbers).
+problem per vehicle with the others' plans as moving obstacles (cvxpy
+Parameters, so a re-solve in a later round only swaps numbers).
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ import numpy as np
 from formation_gym.errors import PlannerOptionError
 from formation_gym.planners.base import register
 from formation_gym.planners.optimal.coordination import Coordination, VehicleSolution, distributed, prioritised
+from formation_gym.planners.optimal.disjunctions import Formulation
 from formation_gym.planners.optimal.horizon import reject_waypoints, step_count
 from formation_gym.planners.optimal.orders import DerivativeOrder, NormModel
 from formation_gym.planners.optimal.solvers import Solver, missing
@@ -49,17 +59,20 @@ class OptOptions:
 
     Attributes:
         order: Minimised derivative order k (ACC, DACC, DDACC).
-        solver: SCIP (MISOCP) or HIGHS (MILP variant).
+        solver: BRANCH_AND_BOUND or SCIP (MISOCP), or HIGHS (MILP variant).
         gap: Relative optimality gap at which the solver stops.
-        big_m: Big-M, m; None -> :func:`~.disjunctions.default_big_m`; the thesis used 1e6 (``THESIS_BIG_M``).
+        formulation: TIGHT (reach-pruned disjunctions, a big-M per row) or REFERENCE (every step, one big-M).
+        big_m: One big-M for every row, m (SCIP/HiGHS only); None -> per row (TIGHT) or
+            :func:`~.disjunctions.default_big_m` (REFERENCE); the thesis used 1e6 (``THESIS_BIG_M``).
         circle_sides: Edges of the polygon circumscribing each inflated disc.
         coordination: How N vehicles are planned (see :mod:`.coordination`).
         rounds: Round limit of DISTRIBUTED planning.
     """
 
     order: DerivativeOrder
-    solver: Solver = Solver.SCIP
+    solver: Solver = Solver.BRANCH_AND_BOUND
     gap: float = DEFAULT_GAP
+    formulation: Formulation = Formulation.TIGHT
     big_m: float | None = None
     circle_sides: int = 8
     coordination: Coordination = Coordination.CENTRALISED
@@ -68,8 +81,11 @@ class OptOptions:
     def __post_init__(self) -> None:
         object.__setattr__(self, "solver", _enum(Solver, self.solver, "solver"))
         object.__setattr__(self, "coordination", _enum(Coordination, self.coordination, "coordination"))
-        if self.solver not in (Solver.SCIP, Solver.HIGHS):
-            raise PlannerOptionError("solver", self.solver, "OPT* runs on 'scip' (MISOCP) or 'highs' (MILP variant)")
+        object.__setattr__(self, "formulation", _enum(Formulation, self.formulation, "formulation"))
+        if self.solver not in (Solver.BRANCH_AND_BOUND, Solver.SCIP, Solver.HIGHS):
+            raise PlannerOptionError(
+                "solver", self.solver, "OPT* runs on 'bnb' or 'scip' (MISOCP), or 'highs' (MILP variant)"
+            )
         if not 0.0 <= self.gap < 1.0:
             raise PlannerOptionError("gap", self.gap, "must be a relative gap in [0, 1)")
         if self.big_m is not None and not self.big_m > 0:
@@ -109,7 +125,7 @@ class OptPlanner:
         absent = missing(self.options.solver)
         if absent is not None:
             return Plan.failure(
-                PlanStatus.SOLVER_NOT_INSTALLED, method=self.name, solver=self.options.solver.cvxpy_name,
+                PlanStatus.SOLVER_NOT_INSTALLED, method=self.name, solver=self.options.solver.label,
                 solve_time_s=time.perf_counter() - start, reason=absent,
             )
         from formation_gym.planners.optimal.opt_program import OptProgram
@@ -144,7 +160,7 @@ class OptPlanner:
             failure = result.failure
             outcome = None
         elapsed = time.perf_counter() - start
-        solver = self.options.solver.cvxpy_name
+        solver = self.options.solver.label
         if not solutions:
             return Plan.failure(failure.status, method=self.name, solver=solver, solve_time_s=elapsed, reason=failure.reason)
         gaps = [s.gap for s in solutions if s.gap is not None]

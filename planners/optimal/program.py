@@ -3,7 +3,7 @@
 Per vehicle i, steps t = 0..N with δt (thesis ch. 7):
 
     x_{t+1} = A x_t + B u_t,  A = [[I, δt I], [0, I]],  B = [[δt²/2 I], [δt I]],  x = [r; ṙ], u = r̈
-    r_0, ṙ_0 and r_N, ṙ_N fixed;  lower + e <= r_t <= upper - e (arena, see :func:`arena_bounds`)
+    r_0, ṙ_0 and r_N, ṙ_N fixed;  lower + e <= r_t <= upper - e (arena, see :func:`~formation_gym.planners.optimal.tube.arena_bounds`)
     ||ṙ_t||_2 <= ṙ_max (t = 0..N),  ||u_t||_2 <= r̈_max (t = 0..N-1)
 
 Objective of derivative order k (k = 0 OPTACC, 1 OPTDACC, 2 OPTDDACC), with
@@ -70,17 +70,6 @@ def norm_bound(rows: cp.Expression, bound: object, model: NormModel) -> list[cp.
         return [cp.norm(rows, 2, axis=1) <= bound]
     directions, scale = inscribed_norm_polytope(rows.shape[1], NORM_POLYGON_SIDES)
     return [rows @ directions.T <= scale * bound]
-
-
-def arena_bounds(lower: np.ndarray, upper: np.ndarray, start: np.ndarray, goal: np.ndarray, max_acceleration: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """The arena shrunk by e = r̈_max δt² / 8 for the samples r_t, so that the flown arcs stay inside.
-
-    The arc of one step leaves its chord by at most ||u|| δt² / 8, and the chord
-    lies in the (convex) box of its end samples. The bounds are never tightened
-    past the start or goal themselves.
-    """
-    e = max_acceleration * dt * dt / 8.0
-    return np.minimum(lower + e, np.minimum(start, goal)), np.maximum(upper - e, np.maximum(start, goal))
 
 
 def limits(

@@ -1,5 +1,8 @@
 """Running a cvxpy problem on a named solver and reading back a typed outcome, never a bare solver exception.
 
+``BRANCH_AND_BOUND`` is this package's disjunctive search (:mod:`.branch_and_bound`) with Clarabel on the
+node relaxations; :func:`search_outcome` reads its result the same way.
+
 SCIP's statuses come from pyscipopt (``solver_stats.extra_stats``), because
 cvxpy maps both "gaplimit" (optimal to the requested gap) and "timelimit" to
 ``optimal_inaccurate``: here the first is OPTIMAL (with its gap) and the second
@@ -18,6 +21,7 @@ import sys
 import time
 import warnings
 
+from formation_gym.planners.optimal.branch_and_bound import SearchOutcome, SearchStatus
 from formation_gym.planners.result import PlanStatus
 
 
@@ -27,14 +31,21 @@ class Solver(enum.Enum):
     SCIP = "scip"
     HIGHS = "highs"
     CLARABEL = "clarabel"
+    BRANCH_AND_BOUND = "bnb"
 
     @property
     def cvxpy_name(self) -> str:
-        return self.name
+        """The cvxpy solver that does the work (Clarabel for the branch-and-bound's nodes)."""
+        return "CLARABEL" if self is Solver.BRANCH_AND_BOUND else self.name
+
+    @property
+    def label(self) -> str:
+        """The name a plan reports (``Plan.solver``)."""
+        return "BNB+CLARABEL" if self is Solver.BRANCH_AND_BOUND else self.name
 
     @property
     def pip_package(self) -> str:
-        return {Solver.SCIP: "pyscipopt", Solver.HIGHS: "highspy", Solver.CLARABEL: "clarabel"}[self]
+        return {Solver.SCIP: "pyscipopt", Solver.HIGHS: "highspy"}.get(self, "clarabel")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,6 +135,23 @@ def solve(
     if solver is Solver.SCIP:
         return _scip_outcome(problem, wall, time_limit_s)
     return _generic_outcome(problem, solver, wall)
+
+
+def search_outcome(found: SearchOutcome, wall: float) -> SolveOutcome:
+    """The typed outcome of a :func:`~.branch_and_bound.branch_and_bound` search that took ``wall`` s."""
+    has_solution = found.x is not None
+    if found.status is SearchStatus.OPTIMAL:
+        return SolveOutcome(PlanStatus.OPTIMAL, found.objective, found.gap, "", wall)
+    if found.status is SearchStatus.INFEASIBLE:
+        return SolveOutcome(PlanStatus.INFEASIBLE, None, None, "branch-and-bound: every branch is infeasible", wall)
+    if found.status is SearchStatus.TIME_LIMIT:
+        if has_solution:
+            reason = f"branch-and-bound time limit; incumbent with gap {found.gap:.3g}"
+            return SolveOutcome(PlanStatus.FEASIBLE, found.objective, found.gap, reason, wall)
+        return SolveOutcome(PlanStatus.TIME_LIMIT, None, None, "branch-and-bound time limit before any incumbent", wall)
+    if has_solution:
+        return SolveOutcome(PlanStatus.FEASIBLE, found.objective, None, f"branch-and-bound: {found.reason}", wall)
+    return SolveOutcome(PlanStatus.SOLVER_ERROR, None, None, f"branch-and-bound: {found.reason}", wall)
 
 
 def _scip_outcome(problem: object, wall: float, time_limit_s: float | None) -> SolveOutcome:

@@ -11,7 +11,12 @@ pieces, fitted with n = 4 (minimum snap). Two timings per K:
   against ``min_snap_dense_kkt_K``, the dense KKT solve of the same QP in the
   same run (``ratio`` = dense time / banded time, higher is better);
 * ``min_snap_plan_K`` : rule + fit + peak scaling + refit, i.e. the whole
-  trajectory generation of the planner without verification.
+  trajectory generation of the planner without verification;
+* ``min_snap_verify_K`` : :func:`~formation_gym.planners.verify.verify_plan` of
+  that trajectory (arena: the route's box grown by ``VERIFY_PADDING_M``; the
+  continuous-curve proof included), and ``min_snap_plan_verified_K``, the
+  planner's ``plan`` (generation + verification) against ``min_snap_plan_K``
+  (issue target: <= 10 ms at K = 100).
 
 The dense reference is skipped where its matrix would not fit comfortably in
 memory (more than ``DENSE_LIMIT_BYTES``); the record says how much it needed.
@@ -30,14 +35,17 @@ from formation_gym.apps.bench.timing import BenchRecord, Better, emit, time_repe
 from formation_gym.planners.min_derivative import DerivativeOrder, fit
 from formation_gym.planners.min_derivative_kkt import dense_kkt_coefficients
 from formation_gym.planners.min_derivative_planner import MinimumDerivativePlanner
-from formation_gym.planners.problem import VehicleTask
+from formation_gym.planners.problem import PlanningProblem, VehicleTask
 from formation_gym.planners.time_allocation import bound_rule
+from formation_gym.planners.verify import verify_plan
 
 BENCH = "planners"
 #: Largest dense KKT matrix the reference may build, bytes.
 DENSE_LIMIT_BYTES = 256 * 2**20
 #: Route sizes (points) of the minimum-derivative cases; ``--quick`` drops the last.
 WAYPOINT_COUNTS = (5, 10, 50, 100, 1000)
+#: Margin between the route's bounding box and the verification arena, m.
+VERIFY_PADDING_M = 1.0
 
 
 def _random_route(points: int, seed: int) -> np.ndarray:
@@ -99,8 +107,38 @@ def min_derivative_records(repeats: int, quick: bool) -> list[BenchRecord]:
     return records
 
 
+def min_snap_verification_records(repeats: int, quick: bool) -> list[BenchRecord]:
+    """Verification of the minimum-snap plans, alone and inside ``plan`` (module docstring)."""
+    order = DerivativeOrder.SNAP
+    records = []
+    for points in WAYPOINT_COUNTS[:-1] if quick else WAYPOINT_COUNTS:
+        route = _random_route(points, seed=points)
+        task = VehicleTask(start=route[0], goal=route[-1], waypoints=route[1:-1], max_speed=2.0, max_acceleration=2.0)
+        problem = PlanningProblem(
+            (task,), (), dim=3, arena_lower=route.min(axis=0) - VERIFY_PADDING_M, arena_upper=route.max(axis=0) + VERIFY_PADDING_M
+        )
+        planner = MinimumDerivativePlanner(order)
+        trajectory = planner.fit_vehicle(task)[0].trajectory
+        report = verify_plan(problem, (trajectory,))
+        extra: dict[str, float | str] = {"waypoints": points, "duration_s": round(trajectory.duration, 3), "verified": report.ok}
+        ms = {
+            name: tuple(1e3 * s for s in time_repeats(action, repeats=repeats))
+            for name, action in (
+                ("fit", lambda: planner.fit_vehicle(task)),
+                ("verify", lambda: verify_plan(problem, (trajectory,))),
+                ("plan", lambda: planner.plan(problem)),
+            )
+        }
+        fit_only = BenchRecord(BENCH, f"min_snap_plan_{points}", "ms", ms["fit"], Better.LOWER, extra=extra)
+        records += [
+            BenchRecord(BENCH, f"min_snap_verify_{points}", "ms", ms["verify"], Better.LOWER, extra=extra),
+            BenchRecord(BENCH, f"min_snap_plan_verified_{points}", "ms", ms["plan"], Better.LOWER, extra=extra).compared_to(fit_only),
+        ]
+    return records
+
+
 #: The case families, run in this order.
-CASES: tuple[Callable[[int, bool], list[BenchRecord]], ...] = (min_derivative_records,)
+CASES: tuple[Callable[[int, bool], list[BenchRecord]], ...] = (min_derivative_records, min_snap_verification_records)
 
 
 def main(args: argparse.Namespace) -> int:

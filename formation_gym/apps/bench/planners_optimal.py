@@ -4,16 +4,24 @@ Per scenario and planner two records: ``<scenario>/<planner>/time`` (s, wall
 time of ``plan``, median of the repeats) and ``<scenario>/<planner>/cost``
 (the planner's ``Plan.objective``: Σ J_k for OPT*/IRRTOPT*, path length in m
 for the sampling planners). Cost records carry ``reference`` = the exact
-solver's optimum of the same scenario (OPT* on SCIP, gap 1e-4) or, for path
+optimum of the same scenario (OPTACC, gap 1e-4) or, for path
 lengths, OMPL's best (the shortest path of every OMPL algorithm at
 ``BEST_ITERATIONS``); ``ratio`` = reference / ours (1 = as good, lower is
 worse). Every record says ``status`` and ``verified``; a plan that is not ok
-has no cost record. ``cold_s`` is the first call's time (cvxpy compiles the
-parametrised QP once per planner object); the timed repeats come after it. Scenarios: the thesis scenario (1 UAV; δt = 1, 0.5, and
+has no cost record. ``cold_s`` is the first call's time (OPT*: cvxpy compiles the
+problem; IRRTOPT* builds its sparse QP, see ``irrtopt_cold/*``); the timed repeats come after it. Scenarios: the thesis scenario (1 UAV; δt = 1, 0.5, and
 0.2 s without ``--quick``), a 2-UAV swap, 2 UAVs + 5 obstacles, random fields
 with 5 and 20 obstacles, 4 and 8 UAVs crossing a 20 m field (16 UAVs: 30 m)
 with 10 obstacles (separation 0.5 m), and the IRRT* iteration-budget rule against a
 fixed budget of the same total iterations.
+
+OPTACC itself (default: the disjunctive branch-and-bound, tight formulation)
+is timed against ``optacc_scip_reference``, the earlier model (every step and
+face, one big-M, on SCIP), measured in the same run: on the thesis scenarios
+with the repeats interleaved (new, SCIP on the tight model, reference; one
+untimed warm-up call of each first), elsewhere one reference call. The time
+record's ``ratio`` is reference / ours (the speed-up) and
+``fraction_of_reference`` ours / reference.
 """
 
 from __future__ import annotations
@@ -54,7 +62,7 @@ def _records(scenario: str, label: str, run: tuple[Plan, tuple[float, ...], floa
     extra: dict[str, float | str] = {
         "status": plan.status.value, "verified": bool(plan.verification and plan.verification.ok), "cold_s": round(cold, 6)
     }
-    extra.update({k: round(v, 6) for k, v in plan.details.items() if k in ("irrt_time_s", "qp_time_s", "binaries", "max_hold_steps")})
+    extra.update({k: round(v, 6) for k, v in plan.details.items() if k in ("irrt_time_s", "qp_time_s", "binaries", "nodes", "max_hold_steps")})
     if plan.gap is not None:
         extra["gap"] = plan.gap
     records = [BenchRecord(BENCH, f"{scenario}/{label}/time", "s", times, Better.LOWER, extra=extra)]
@@ -69,16 +77,52 @@ def _ompl_best(problem: PlanningProblem) -> BenchRecord:
     return BenchRecord(BENCH, "ompl_best", "m", (min(lengths),), Better.LOWER)
 
 
-def _exact_optacc(scenario: str, problem: PlanningProblem) -> tuple[list[BenchRecord], BenchRecord | None]:
-    """Centralised OPTACC on SCIP: its records and its cost record (the exact reference), or None if it failed."""
-    run = _run("optacc", {}, problem, 1, OPT_TIME_LIMIT_S)
-    records = _records(scenario, "optacc_scip", run, None)
-    return records, (records[-1] if run[0].ok else None)
+#: OPTACC variants timed against each other: the default, SCIP on the tight model, and the earlier model on SCIP.
+OPT_VARIANTS: dict[str, dict[str, str]] = {
+    "optacc": {},
+    "optacc_scip_tight": {"solver": "scip"},
+    "optacc_scip_reference": {"solver": "scip", "formulation": "reference"},
+}
 
 
-def single_vehicle(scenario: str, problem: PlanningProblem, repeats: int, *, with_opt: bool) -> list[BenchRecord]:
-    """OPT* (SCIP, HiGHS MILP), IRRTOPT*, and the OMPL path planners on one single-vehicle problem."""
-    records, exact = _exact_optacc(scenario, problem) if with_opt else ([], None)
+def _interleaved(problem: PlanningProblem, labels: tuple[str, ...], repeats: int) -> dict[str, tuple[Plan, tuple[float, ...], float]]:
+    """Per OPTACC variant: last plan, ``repeats`` times with the variants interleaved, and an untimed warm-up's time."""
+    planners = {label: make_planner("optacc", **OPT_VARIANTS[label]) for label in labels}
+    cold = {label: planner.plan(problem, seed=0, time_limit_s=OPT_TIME_LIMIT_S).solve_time_s for label, planner in planners.items()}
+    plans: dict[str, list[Plan]] = {label: [] for label in labels}
+    for _ in range(repeats):
+        for label, planner in planners.items():
+            plans[label].append(planner.plan(problem, seed=0, time_limit_s=OPT_TIME_LIMIT_S))
+    return {label: (found[-1], tuple(p.solve_time_s for p in found), cold[label]) for label, found in plans.items()}
+
+
+def _exact_optacc(scenario: str, problem: PlanningProblem, repeats: int, *, interleave: bool) -> tuple[list[BenchRecord], BenchRecord | None]:
+    """Centralised OPTACC and the earlier model on SCIP: their records and OPTACC's cost record (the exact reference).
+
+    ``interleave``: time every :data:`OPT_VARIANTS` entry ``repeats`` times, interleaved; else OPTACC ``repeats``
+    times and the reference once."""
+    if interleave:
+        runs = _interleaved(problem, tuple(OPT_VARIANTS), repeats)
+    else:
+        runs = {
+            "optacc": _run("optacc", OPT_VARIANTS["optacc"], problem, repeats, OPT_TIME_LIMIT_S),
+            "optacc_scip_reference": _run("optacc", OPT_VARIANTS["optacc_scip_reference"], problem, 1, OPT_TIME_LIMIT_S),
+        }
+    reference = _records(scenario, "optacc_scip_reference", runs.pop("optacc_scip_reference"), None)
+    optimum = reference[1] if len(reference) > 1 else None
+    records, exact = list(reference), None
+    for label, run in runs.items():
+        timed, *cost = _records(scenario, label, run, optimum)
+        fraction = {"fraction_of_reference": round(timed.median / reference[0].median, 4)}
+        records += [dataclasses.replace(timed.compared_to(reference[0]), extra={**timed.extra, **fraction}), *cost]
+        if label == "optacc" and cost:
+            exact = cost[0]
+    return records, exact
+
+
+def single_vehicle(scenario: str, problem: PlanningProblem, repeats: int, *, with_opt: bool, interleave: bool = False) -> list[BenchRecord]:
+    """OPT* (branch-and-bound, SCIP, HiGHS MILP), IRRTOPT*, and the OMPL path planners on one single-vehicle problem."""
+    records, exact = _exact_optacc(scenario, problem, repeats, interleave=interleave) if with_opt else ([], None)
     if with_opt:
         records += _records(scenario, "optacc_highs_milp", _run("optacc", {"solver": "highs"}, problem, 1, OPT_TIME_LIMIT_S), exact)
     for name in ("irrtoptacc", "irrtoptdacc", "irrtoptddacc"):
@@ -92,9 +136,9 @@ def single_vehicle(scenario: str, problem: PlanningProblem, repeats: int, *, wit
 
 def formation(scenario: str, problem: PlanningProblem, repeats: int, *, with_opt: bool) -> list[BenchRecord]:
     """IRRTOPTACC in the three coordination modes (and OPT* centralised where asked)."""
-    records, exact = _exact_optacc(scenario, problem) if with_opt else ([], None)
+    records, exact = _exact_optacc(scenario, problem, repeats, interleave=False) if with_opt else ([], None)
     if with_opt:
-        records += _records(scenario, "optacc_scip_distributed", _run("optacc", {"coordination": "distributed"}, problem, 1, OPT_TIME_LIMIT_S), exact)
+        records += _records(scenario, "optacc_distributed", _run("optacc", {"coordination": "distributed"}, problem, 1, OPT_TIME_LIMIT_S), exact)
     for mode in ("centralised", "prioritised", "distributed"):
         records += _records(scenario, f"irrtoptacc_{mode}", _run("irrtoptacc", {"coordination": mode}, problem, repeats), exact)
     return records
@@ -128,12 +172,56 @@ def budget_rule(count: int) -> list[BenchRecord]:
     return [rule.compared_to(fixed), rule.compared_to(timed), fixed, timed]
 
 
+#: Measured in a fresh interpreter: the first IRRTOPT* plan of a process, a new planner object's plan, warm plans.
+_COLD_START_CHILD = """
+import json, sys, time
+t = time.perf_counter()
+from formation_gym.planners import make_planner
+from formation_gym.planners.problem import swap_problem, thesis_scenario
+imported = time.perf_counter() - t
+kind, dt, repeats = sys.argv[1], float(sys.argv[2]), int(sys.argv[3])
+problem = thesis_scenario(dt) if kind == "thesis" else swap_problem(2, dt=dt)
+t = time.perf_counter(); planner = make_planner("irrtoptacc"); made = time.perf_counter() - t
+first = planner.plan(problem, seed=0)
+fresh = make_planner("irrtoptacc").plan(problem, seed=0)
+warm = [planner.plan(problem, seed=0) for _ in range(repeats)]
+print(json.dumps({"import_s": imported, "make_planner_s": made, "first_s": first.solve_time_s, "new_object_s": fresh.solve_time_s,
+                  "warm_s": [p.solve_time_s for p in warm], "objectives": [first.objective, fresh.objective, warm[-1].objective]}))
+"""
+
+
+def irrtopt_cold_start(repeats: int) -> list[BenchRecord]:
+    """IRRTOPTACC's first plan in a fresh process against its warm plans (same process, same problem).
+
+    ``irrtopt_cold/<scenario>/first_plan`` (s) is compared with ``.../warm_plan``
+    (issue target: ratio >= 0.5, i.e. the first plan costs at most twice a warm
+    one); ``make_planner_s`` is the first planner's construction, which loads
+    OMPL and Clarabel, and ``new_object_s`` a second planner object's first plan.
+    """
+    import json
+    import subprocess
+    import sys
+
+    out = []
+    for label, kind, dt in (("thesis", "thesis", 0.5), ("swap2", "swap", 0.5)):
+        child = subprocess.run([sys.executable, "-c", _COLD_START_CHILD, kind, str(dt), str(max(3, repeats))],
+                               capture_output=True, text=True, check=True)
+        figures = json.loads(child.stdout.strip().splitlines()[-1])
+        scenario = f"irrtopt_cold/{label}_dt{dt:g}"
+        extra = {key: round(figures[key], 6) for key in ("import_s", "make_planner_s", "new_object_s")}
+        extra["objective_spread"] = float(max(figures["objectives"]) - min(figures["objectives"]))
+        warm = BenchRecord(BENCH, f"{scenario}/warm_plan", "s", tuple(figures["warm_s"]), Better.LOWER)
+        first = BenchRecord(BENCH, f"{scenario}/first_plan", "s", (figures["first_s"],), Better.LOWER, extra=extra)
+        out += [first.compared_to(warm), warm]
+    return out
+
+
 def records(args: argparse.Namespace) -> list[BenchRecord]:
     """All cases; ``args.quick`` keeps about a minute's worth."""
     quick, repeats = args.quick, max(1, args.repeats)
     out: list[BenchRecord] = []
     for dt in (1.0,) if quick else (1.0, 0.5, 0.2):
-        out += single_vehicle(f"thesis_dt{dt:g}", thesis_scenario(dt), repeats, with_opt=True)
+        out += single_vehicle(f"thesis_dt{dt:g}", thesis_scenario(dt), repeats, with_opt=True, interleave=True)
     out += formation("swap2_dt0.5", swap_problem(2, dt=0.5), repeats, with_opt=not quick)
     out += formation("uav2_obstacles5_dt0.5", random_field(5, 2, np.random.default_rng(0), dt=0.5), repeats, with_opt=not quick)
     for n in (5,) if quick else (5, 20):
@@ -143,4 +231,5 @@ def records(args: argparse.Namespace) -> list[BenchRecord]:
         problem = dataclasses.replace(random_field(10, uavs, np.random.default_rng(1), size=size, dt=1.0), separation=0.5)
         out += formation(f"uav{uavs}_obstacles10_field{size:g}m_dt1", problem, 1 if uavs > 8 else repeats, with_opt=False)
     out += budget_rule(1 if quick else 5)
+    out += irrtopt_cold_start(repeats)
     return out
