@@ -12,7 +12,8 @@ Which task each supports (``env_ids``) is decided here and measured in
   deconfliction, so the crossing swaps are left out.
 * OPT* and IRRTOPT*: Obstacles-v0 and the formation swaps (joint planning,
   ``coordination`` option).
-* ``reference``: Track-v0 and Hover-v0.
+* ``reference``: Track-v0, Hover-v0 and the formations (every agent flies its task target: the moving
+  slots of formation_keep_v0).
 * shipped RL policies (``policies/``, trained by ``formation-gym train`` on the config of the
   same name): ``ppo_hover``, ``ppo_hover_velocity`` (Hover-v0) and ``ppo_formation_swap``
   (formation_swap_v0 with 2 UAVs); they need the ``rl`` extra.
@@ -35,7 +36,7 @@ from formation_gym.errors import ConfigError
 
 HOVER, TRACK = "formation_gym/Hover-v0", "formation_gym/Track-v0"
 WAYPOINTS, RETURN_TO_HOME, OBSTACLES = "formation_gym/Waypoints-v0", "formation_gym/ReturnToHome-v0", "formation_gym/Obstacles-v0"
-SWAP, FORMATION_OBSTACLES = "formation_swap_v0", "formation_obstacles_v0"
+SWAP, FORMATION_OBSTACLES, FORMATION_KEEP = "formation_swap_v0", "formation_obstacles_v0", "formation_keep_v0"
 
 ROUTES = (HOVER, WAYPOINTS, RETURN_TO_HOME)
 FORMATIONS = (SWAP, FORMATION_OBSTACLES)
@@ -162,6 +163,9 @@ def baseline_specs() -> list[BaselineSpec]:
         BaselineSpec(name, description, "trajectory", family.env_ids, functools.partial(planner_policy, name, family))
         for name, (family, description) in PLANNER_BASELINES.items()
     ]
-    specs.append(BaselineSpec("reference", "fly the task's own reference r(t) (Track) or target (Hover)", "trajectory", (TRACK, HOVER), reference_policy))
+    specs.append(BaselineSpec(
+        "reference", "fly the task's own reference r(t) (Track), target (Hover) or every agent's target (formations)",
+        "trajectory", (TRACK, HOVER, *FORMATIONS, FORMATION_KEEP), reference_policy,
+    ))
     specs += [_shipped_spec(name, description) for name, description in RL_BASELINES.items()]
     return specs

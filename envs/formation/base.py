@@ -35,6 +35,7 @@ import math
 from collections.abc import Callable
 from typing import Any, ClassVar
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
@@ -134,6 +135,20 @@ class FormationEnv(ConstructorArguments, ParallelEnv):
     def time_limit_s(self) -> float:
         """Truncation time, s."""
         return self.core.time_limit_s
+
+    @property
+    def current_view(self) -> TaskView:
+        """What the task shows the agents for the coming step: every agent's target (position m, velocity m/s,
+        world ENU), the task features and metrics.
+
+        Raises:
+            EnvClosedError: After :meth:`close`.
+            gymnasium.error.ResetNeeded: Before the first reset.
+        """
+        self.core.require_open("current_view")
+        if self._view is None:
+            raise gym.error.ResetNeeded("call reset() first")
+        return self._view
 
     # ------------------------------------------------------------------ PettingZoo API
     @property
