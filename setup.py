@@ -5,13 +5,15 @@
 2. The C flight controller in ``firmware/src`` is compiled into a plain shared
    library (no Python C-API) that :mod:`formation_gym.firmware` loads with ctypes;
    the energy meter's per-tick kernel in ``envs/energy/src`` likewise, for
-   :mod:`formation_gym.envs.energy.kernel`.
-3. Two CPython extension modules: the world's tick loop over pybullet
-   (``envs/world/loop``) together with the world's per-substep kernel
-   (``envs/world/src``), which :mod:`formation_gym.envs.world.kernel` opens with
-   ctypes from that same binary (each C source is compiled once); and the envs'
-   per-step arithmetic (``envs/native``: actions into packets, states into
-   observations).
+   :mod:`formation_gym.envs.energy.kernel`, and the sensor estimator in
+   ``envs/sensors/src``, for :mod:`formation_gym.envs.sensors.kernel` (the world's
+   tick loop calls the meter's and the estimator's hooks).
+3. Two CPython extension modules: the world's tick loop over both rigid-body
+   backends (``envs/world/loop``) together with the world's kernel
+   (``envs/world/src``: per-substep arithmetic and the analytic rigid-body model),
+   which :mod:`formation_gym.envs.world.kernel` opens with ctypes from that same
+   binary (each C source is compiled once); and the envs' per-step arithmetic
+   (``envs/native``: actions into packets, states into observations).
 
 Every C target includes ``formation_gym/include`` (``fg_boundary.h``: the export
 marker, the state-row layout, the tick loop's hook types) and is compiled with
@@ -102,9 +104,11 @@ setup(
     ext_modules=[
         ctypes_library("formation_gym.firmware.fgfirmware", "firmware"),
         ctypes_library("formation_gym.envs.energy.fgenergy", "envs/energy"),
-        # The world kernel (fg_world.c) lives in the loop's binary only; kernel.py opens it with ctypes.
-        c_target(Extension, "formation_gym.envs.world._bullet_loop",
-                 ["envs/world/loop/fg_bullet_loop.c", *files("envs/world/src", "*.c")], ["envs/world/src"]),
+        ctypes_library("formation_gym.envs.sensors.fgsensors", "envs/sensors"),
+        # The world kernel (src/*.c) lives in the loop's binary only; kernel.py opens it with ctypes.
+        c_target(Extension, "formation_gym.envs.world._tick_loop",
+                 [*files("envs/world/loop", "*.c"), *files("envs/world/src", "*.c")],
+                 ["envs/world/loop", "envs/world/src"]),
         c_target(Extension, "formation_gym.envs.native._env_step", files("envs/native", "*.c"), ["envs/native"]),
     ],
     cmdclass={"build_ext": BuildCTypes},

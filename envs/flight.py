@@ -12,12 +12,11 @@ is one tick loop in the code base. Per tick (dt = 4 ms by default):
 5. the tick's end state and cumulative energy go into the :class:`~formation_gym.envs.tick_trace.TickTrace`
    of the run (:attr:`FlightStack.trace`), where a task finds the tick at which its completion first held.
 
-On pybullet without sensor noise, the whole loop runs in C: the world's tick loop
-calls the firmware's ``fg_step_rows`` before and the meter's ``fge_meter_tick``
-after every tick and fills the trace (:meth:`World.fly <formation_gym.envs.world.World.fly>`),
-so :meth:`FlightStack.run` crosses into Python once per call, not once per tick. The
-other configurations step the same C functions from Python, tick by tick, and fill the
-same trace.
+The whole loop runs in C, on both backends, with or without sensor noise: the world's tick loop
+calls the sensor estimator's ``fgs_estimate`` (with noise on), the firmware's ``fg_step_rows`` before
+and the meter's ``fge_meter_tick`` after every tick and fills the trace
+(:meth:`World.fly <formation_gym.envs.world.World.fly>`), so :meth:`FlightStack.run` crosses into
+Python once per call, not once per tick.
 """
 
 from __future__ import annotations
@@ -25,13 +24,13 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
 from formation_gym.envs.energy import DEFAULT_ENERGY_MODEL, EnergyMeter, EnergyModelId, make_energy_model
 from formation_gym.envs.energy.kernel import load_kernel as load_energy_kernel
-from formation_gym.envs.sensors import NoisyEstimator, SensorSuite
+from formation_gym.envs.sensors import NoisyEstimator, SensorSuite, draw_seeds
 from formation_gym.envs.tick_trace import TickTrace
 from formation_gym.envs.world import Backend, CollisionEvent, VehicleStates, WindSpec, World, WorldSpec, parse_effects
 from formation_gym.envs.world.spec import wind_spec_from_mapping
@@ -57,6 +56,8 @@ class FlightStackConfig:
         settings: Firmware flight settings, or their name or path.
         energy_model: Power model id.
         sensors: Error levels of the estimate the controller flies on; ``None`` flies on the true state.
+        vehicle_contacts: Vehicles collide with each other (off: they pass through each other, see
+            :class:`~formation_gym.envs.world.World`).
     """
 
     vehicle: str = "thesis_f450"
@@ -68,6 +69,7 @@ class FlightStackConfig:
     settings: FlightSettings | str = "default"
     energy_model: EnergyModelId | str = DEFAULT_ENERGY_MODEL
     sensors: SensorSuite | None = None
+    vehicle_contacts: bool = True
 
 
 class FlightStack:
@@ -84,29 +86,29 @@ class FlightStack:
         self.controller = FlightController(self.vehicle, config.num_vehicles, gains=config.gains, settings=config.settings)
         self.dt = self.controller.settings.dt
         self.world = World(
-            self.vehicle, config.num_vehicles, config.world, config.backend, self.dt, config.substeps, gui=gui
+            self.vehicle, config.num_vehicles, config.world, config.backend, self.dt, config.substeps, gui=gui,
+            vehicle_contacts=config.vehicle_contacts,
         )
         model = make_energy_model(config.energy_model, self.vehicle, air_density=config.world.air_density)
         self.meter = EnergyMeter(model, self.vehicle.battery, config.num_vehicles, self.dt)
         self.estimator = (
             NoisyEstimator(config.sensors, config.num_vehicles, self.dt) if config.sensors is not None else None
         )
+        """The sensor estimator the controller flies on (``None`` without sensor noise)."""
         self.states: VehicleStates = self.world.states
         self.collisions: tuple[CollisionEvent, ...] = ()
         self.run_min_separation_m = math.inf
         self.trace = TickTrace(config.num_vehicles, self.dt)
         """The ticks of the last :meth:`run`: end states, cumulative energy and the tick of each collision."""
-        self.closed_loop_in_c = self.world.can_fly and self.estimator is None
-        """Whether :meth:`run` flies in the world's C tick loop (pybullet, no sensor noise)."""
-        if self.closed_loop_in_c:
-            batch = self.controller.kernel_batch
-            batch.row_stride = PACKED_WIDTH
-            meter = self.meter.kernel_meter
-            self.world.attach(
-                (function_address(load_firmware(), "fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
-                (function_address(load_energy_kernel(), "fge_meter_tick"), meter, ctypes.addressof(meter)),
-                self._trace_buffers(),
-            )
+        batch = self.controller.kernel_batch
+        batch.row_stride = PACKED_WIDTH  # the true rows and the estimate rows alike
+        meter = self.meter.kernel_meter
+        self.world.attach(
+            (function_address(load_firmware(), "fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
+            (function_address(load_energy_kernel(), "fge_meter_tick"), meter, ctypes.addressof(meter)),
+            self._trace_buffers(),
+            self.estimator.hook if self.estimator is not None else None,
+        )
 
     def _trace_buffers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """What the C tick loop fills the trace from and into: rows, the meter's energy (J) and its copies."""
@@ -120,20 +122,53 @@ class FlightStack:
         """Vehicles at rest at ``positions`` (N, 3) m with headings ``yaws`` (N,) rad; firmware at power-on.
 
         A start below the resting height (half the collision height) puts a vehicle on the ground
-        with its rotors stopped; a start above it hovers there with its rotors at hover speed.
+        with its rotors stopped; a start above it hovers there with its rotors at hover speed. With sensor noise,
+        each vehicle's estimator stream is seeded from ``rng`` (after the world's draws), so a seeded reset replays
+        the same noise.
         """
-        rest_height = 0.5 * self.vehicle.airframe.collision_height
-        positions = np.array(positions, dtype=float)
-        airborne = positions[:, 2] > rest_height + 1e-3
-        positions[:, 2] = np.maximum(positions[:, 2], rest_height)
+        positions, airborne = self._starts(positions)
         self.states = self.world.reset(positions, yaws, rng=rng, hover=airborne)
         self.controller.reset()
         self.meter.reset()
         self.trace.clear()
         if self.estimator is not None:
-            self.estimator.reset(rng)
+            self.estimator.reset(draw_seeds(rng, self.num_vehicles))
         self.collisions = ()
         return self.states
+
+    def reset_vehicles(
+        self, vehicles: Sequence[int], positions: np.ndarray, yaws: np.ndarray, rng: np.random.Generator
+    ) -> VehicleStates:
+        """Only the vehicles ``vehicles`` (indices) start over as :meth:`reset` starts them: at rest at ``positions``
+        (K, 3) m with headings ``yaws`` (K,) rad (on the ground or hovering by the same rule), firmware at
+        power-on, energy accounts zeroed and, with sensor noise, their estimator streams seeded from ``rng``
+        (``rng`` gives them the same seeds as a :meth:`reset` of a stack of those K vehicles, in order). The
+        other vehicles, the wind, the clock and the trace of the last run are left as they are; see
+        :meth:`World.reset_vehicles <formation_gym.envs.world.World.reset_vehicles>` for when such a vehicle
+        flies bit for bit as it would alone.
+
+        Raises:
+            ConfigError: An index out of range or repeated, or poses of the wrong shape or not finite.
+        """
+        rows = [int(index) for index in vehicles]
+        positions, airborne = self._starts(positions)
+        self.states = self.world.reset_vehicles(rows, positions, yaws, hover=airborne)
+        self.controller.reset(rows)
+        self.meter.reset(vehicles=rows)
+        if self.estimator is not None:
+            self.estimator.reset_vehicles(rows, draw_seeds(rng, len(rows)))
+        return self.states
+
+    def _starts(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The start positions raised to at least the resting height (half the collision height), and which
+        starts are above it (those hover; the others rest on the ground, rotors stopped)."""
+        rest_height = 0.5 * self.vehicle.airframe.collision_height
+        positions = np.array(positions, dtype=float)
+        if positions.ndim != 2 or positions.shape[1] != 3:
+            raise ConfigError("positions", positions.shape, "must be an array of shape (K, 3)")
+        airborne = positions[:, 2] > rest_height + 1e-3
+        positions[:, 2] = np.maximum(positions[:, 2], rest_height)
+        return positions, airborne
 
     def tick(self) -> VehicleStates:
         """One controller period; collisions seen in it are in :attr:`collisions`."""
@@ -147,38 +182,14 @@ class FlightStack:
         energy; the meter's ``mean_power_w`` is over these ticks)."""
         trace = self.trace
         self.meter.start_step()
-        if ticks > trace.capacity and trace.reserve(ticks) and self.closed_loop_in_c:
+        if ticks > trace.capacity and trace.reserve(ticks):
             self.world.attach(None, None, self._trace_buffers())
-        if self.closed_loop_in_c:
-            flight = self.world.fly(ticks)
-            self.meter.count_ticks(flight.ticks)
-            self.states, self.collisions = self.world.states, self.world.collisions
-            self.run_min_separation_m = flight.min_separation_m
-            trace.ticks, trace.collisions, trace.collision_ticks = flight.ticks, flight.collisions, flight.collision_ticks
-            return flight.collisions
-        every: list[CollisionEvent] = []
-        seen_at: list[int] = []
-        least = math.inf
-        rows, energy_j = trace.rows, trace.energy_j
-        for tick in range(ticks):
-            self._python_tick()
-            rows[tick] = self.states.packed
-            energy_j[tick] = self.meter.energy_j
-            every.extend(self.collisions)
-            seen_at.extend([tick] * len(self.collisions))
-            least = min(least, self.world.min_separation_m)
-        self.run_min_separation_m = least
-        trace.ticks, trace.collisions, trace.collision_ticks = ticks, tuple(every), tuple(seen_at)
-        return trace.collisions
-
-    def _python_tick(self) -> None:
-        if self.estimator is None:
-            self.controller.step_packed(self.states.packed)  # one copy: packed starts with fg_vehicle_state
-        else:
-            self.controller.step_state(self.estimator.estimate(self.states))
-        self.states = self.world.step(self.controller.rotor_speeds)
-        self.meter.update_states(self.states)
-        self.collisions = self.world.collisions
+        flight = self.world.fly(ticks)
+        self.meter.count_ticks(flight.ticks)
+        self.states, self.collisions = self.world.states, self.world.collisions
+        self.run_min_separation_m = flight.min_separation_m
+        trace.ticks, trace.collisions, trace.collision_ticks = flight.ticks, flight.collisions, flight.collision_ticks
+        return flight.collisions
 
     @property
     def status(self) -> np.ndarray:
@@ -206,16 +217,18 @@ def build_stack(
     energy_model: str,
     sensor_noise: bool,
     gui: bool,
+    vehicle_contacts: bool = True,
 ) -> FlightStack:
     """The flight stack of an env: ``world`` with the env's ``effects`` (and ``wind``, if given) switched on,
     the thesis avionics' sensor errors when ``sensor_noise`` is on. Shared by the single-UAV and formation envs.
-    ``wind`` may be a mapping of :class:`~formation_gym.envs.world.WindSpec`'s fields (from YAML)."""
+    ``wind`` may be a mapping of :class:`~formation_gym.envs.world.WindSpec`'s fields (from YAML);
+    ``vehicle_contacts=False`` lets the vehicles pass through each other (the copies of a vector env's task)."""
     spec = world.with_effects(parse_effects(effects))
     if wind is not None:
         spec = dataclasses.replace(spec, wind=wind if isinstance(wind, WindSpec) else wind_spec_from_mapping(wind))
     config = FlightStackConfig(
         vehicle=vehicle, num_vehicles=num_vehicles, world=spec, backend=backend, substeps=substeps, gains=gains,
-        energy_model=energy_model, sensors=SensorSuite() if sensor_noise else None,
+        energy_model=energy_model, sensors=SensorSuite() if sensor_noise else None, vehicle_contacts=vehicle_contacts,
     )
     return FlightStack(config, gui=gui)
 

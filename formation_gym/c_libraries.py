@@ -1,9 +1,10 @@
 """Opening the package's own C libraries with ctypes, each checked against what Python declares of it.
 
-Three C libraries are called through ctypes: the flight controller (``libfgfirmware.so``,
+Four C libraries are called through ctypes: the flight controller (``libfgfirmware.so``,
 :mod:`formation_gym.firmware.library`), the energy kernel (``libfgenergy.so``,
-:mod:`formation_gym.envs.energy.kernel`) and the world kernel, which is compiled into the world's tick-loop
-extension ``_bullet_loop`` and opened from that file (:mod:`formation_gym.envs.world.kernel`). ``pip install``
+:mod:`formation_gym.envs.energy.kernel`), the sensor estimator (``libfgsensors.so``,
+:mod:`formation_gym.envs.sensors.kernel`) and the world kernel, which is compiled into the world's tick-loop
+extension ``_tick_loop`` and opened from that file (:mod:`formation_gym.envs.world.kernel`). ``pip install``
 builds them beside their Python modules (setup.py).
 
 Each is described once by a :class:`CLibrary`: the signature of every function Python calls (declared at
@@ -155,5 +156,5 @@ def _mismatch(library: CLibrary, where: str, item: str, expected: int, found: in
 
 def function_address(library: ctypes.CDLL, name: str) -> int:
     """The address of ``library``'s function ``name``, for C code that calls it through a pointer
-    (the world's C tick loop calls the firmware's and the energy meter's hooks so)."""
+    (the world's C tick loop calls the sensor estimator's, the firmware's and the energy meter's hooks so)."""
     return ctypes.cast(getattr(library, name), ctypes.c_void_p).value or 0

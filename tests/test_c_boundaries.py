@@ -14,20 +14,22 @@ import pytest
 from formation_gym.c_libraries import REBUILD_HINT, CLibrary, open_c_library
 from formation_gym.envs.energy import kernel as energy_kernel
 from formation_gym.envs.native import _env_step
-from formation_gym.envs.world import _bullet_loop, backend, states
+from formation_gym.envs.sensors import kernel as sensor_kernel
+from formation_gym.envs.world import _tick_loop, backend, states
 from formation_gym.envs.world import kernel as world_kernel
 from formation_gym.errors import CLibraryError, FirmwareError
 from formation_gym.firmware import library as firmware_library
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = ROOT / "formation_gym" / "include" / "fg_boundary.h"
-C_FOLDERS = ("firmware/src", "envs/world/src", "envs/world/loop", "envs/energy/src", "envs/native")
+C_FOLDERS = ("firmware/src", "envs/world/src", "envs/world/loop", "envs/sensors/src", "envs/energy/src", "envs/native")
 
 #: id -> (the library as Python declares it, its file, what it exports beyond that: an extension's PyInit_)
 LIBRARIES: dict[str, tuple[CLibrary, Path, set[str]]] = {
     "firmware": (firmware_library.describe(), firmware_library.LIBRARY_PATH, set()),
-    "world": (world_kernel.LIBRARY, world_kernel.LIBRARY_PATH, {"PyInit__bullet_loop"}),
+    "world": (world_kernel.LIBRARY, world_kernel.LIBRARY_PATH, {"PyInit__tick_loop"}),
     "energy": (energy_kernel.LIBRARY, energy_kernel.LIBRARY_PATH, set()),
+    "sensors": (sensor_kernel.LIBRARY, sensor_kernel.LIBRARY_PATH, set()),
 }
 
 
@@ -68,8 +70,8 @@ def test_c_boundaries_every_library_passes_its_layout_checks(name: str) -> None:
 
 def test_c_boundaries_the_world_kernel_is_the_tick_loops_binary() -> None:
     """fg_world.c is compiled once: ctypes opens the kernel from the extension module Python imported."""
-    assert world_kernel.LIBRARY_PATH == Path(_bullet_loop.__file__)
-    assert world_kernel.load_kernel()._handle == ctypes.CDLL(_bullet_loop.__file__)._handle
+    assert world_kernel.LIBRARY_PATH == Path(_tick_loop.__file__)
+    assert world_kernel.load_kernel()._handle == ctypes.CDLL(_tick_loop.__file__)._handle
 
 
 def _refusal(name: str, **changes: object) -> CLibraryError:
@@ -147,4 +149,4 @@ def test_c_boundaries_no_c_file_repeats_the_row_widths_or_the_hook_types() -> No
     for path in sources:
         text = path.read_text()
         assert not re.search(r"#define \w*(RAW|PACKED)_WIDTH\b", text), path
-        assert not re.search(r"typedef [^;]*\(\s*\*\s*\w*(controller|observer)\w*\)", text), path
+        assert not re.search(r"typedef [^;]*\(\s*\*\s*\w*(controller|estimator|observer)\w*\)", text), path

@@ -8,7 +8,7 @@ those sensors leave after fusion:
 * horizontal position: GPS error as a first-order Gauss-Markov process
   (sigma ``gps_horizontal_sigma_m``, correlation time ``gps_correlation_s``),
   refreshed at the GPS rate and held in between (NEO-M8: 2.5 m CEP
-  standalone, about 1.5 m sigma per axis; thesis §6 position hold stayed
+  standalone, about 1.5 m sigma per axis; thesis §5.3 position hold stayed
   "within the GPS datasheet");
 * altitude: barometer white noise (MS5611: about 0.1 m at its oversampling)
   plus a slow Gauss-Markov drift;
@@ -18,20 +18,32 @@ those sensors leave after fusion:
 * body rates: gyro white noise (MPU6050 noise density 0.005 deg/s/sqrt(Hz))
   plus a constant per-episode bias.
 
-All processes draw from the episode's generator, so a seeded reset replays
-the same noise.
+A Gauss-Markov process is x <- a x + sigma sqrt(1 - a^2) n per step, a = exp(-step / tau): stationary std
+sigma, correlation time tau; each starts an episode drawn from its stationary distribution.
+
+The estimate is made in C (``src/fg_sensors.c``, through :mod:`.kernel`), inside the world's tick loop
+(its estimator hook) between the true states and the controller. Each vehicle draws from its own random
+stream (xoshiro256**, seeded per vehicle with a 64-bit seed at each reset; ``src/fg_sensors.h`` documents
+the generator and the normal sampler); the flight stack draws the seeds from the episode's generator,
+so a seeded reset replays the same noise.
 """
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
-from formation_gym.envs.world.rotation import quaternion_multiply
-from formation_gym.envs.world.states import VehicleStates
+from formation_gym.c_libraries import function_address
+from formation_gym.envs.sensors import kernel
+from formation_gym.envs.world.states import PACKED_WIDTH, VehicleStates
 from formation_gym.errors import ConfigError
+
+#: Seeds are 64-bit unsigned integers.
+SEED_LIMIT = 2**64
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,35 +86,13 @@ class SensorSuite:
                 raise ConfigError(f"sensors.{name}", getattr(self, name), "must be > 0")
 
 
-@dataclasses.dataclass(frozen=True)
-class StateEstimate:
-    """What the controller reads: the fields of :class:`VehicleStates` it needs, (N, k) float64 arrays."""
-
-    position: np.ndarray
-    velocity: np.ndarray
-    quaternion: np.ndarray
-    body_rates: np.ndarray
-
-
-class _GaussMarkov:
-    """x <- a x + sigma sqrt(1 - a^2) n, stationary std ``sigma``, a = exp(-dt / tau)."""
-
-    def __init__(self, sigma: float, correlation_s: float, dt: float, shape: tuple[int, ...]) -> None:
-        self.a = math.exp(-dt / correlation_s)
-        self.sigma = sigma
-        self.gain = sigma * math.sqrt(1.0 - self.a * self.a)
-        self.value = np.zeros(shape)
-
-    def reset(self, rng: np.random.Generator) -> None:
-        self.value = self.sigma * rng.standard_normal(self.value.shape)
-
-    def step(self, rng: np.random.Generator) -> np.ndarray:
-        self.value = self.a * self.value + self.gain * rng.standard_normal(self.value.shape)
-        return self.value
-
-
 class NoisyEstimator:
-    """Turns the true states of N vehicles into the estimate the controller flies on.
+    """Turns the true states of N vehicles into the estimate the controller flies on, in C.
+
+    The tick loop calls :attr:`hook` before each controller tick (:meth:`World.attach
+    <formation_gym.envs.world.World.attach>`); :meth:`estimate` makes one tick's estimate from Python.
+    Every vehicle has its own random stream and error state, reset with its own seed (vehicle i's seed is i
+    until the first :meth:`reset`).
 
     Args:
         suite: Error levels.
@@ -114,39 +104,76 @@ class NoisyEstimator:
         self.suite = suite
         self.dt = dt
         self.num_vehicles = num_vehicles
-        self._gps_period_ticks = max(1, round(1.0 / (suite.gps_rate_hz * dt)))
-        self._gps_error = _GaussMarkov(suite.gps_horizontal_sigma_m, suite.gps_correlation_s, 1.0 / suite.gps_rate_hz, (num_vehicles, 2))
-        self._baro_drift = _GaussMarkov(suite.baro_drift_sigma_m, suite.baro_drift_correlation_s, dt, (num_vehicles,))
-        self._attitude_error = _GaussMarkov(suite.attitude_sigma_rad, suite.attitude_correlation_s, dt, (num_vehicles, 3))
-        self._gyro_sigma = suite.gyro_noise_density * math.sqrt(1.0 / dt)
-        self._gyro_bias = np.zeros((num_vehicles, 3))
-        self._held_xy = np.zeros((num_vehicles, 2))
-        self._held_velocity = np.zeros((num_vehicles, 3))
-        self._tick = 0
-        self._rng = np.random.default_rng(0)
+        self._kernel = kernel.load_kernel()
+        gps_step = 1.0 / suite.gps_rate_hz
+        self.params = kernel.ParamsStruct(
+            gps_period_ticks=max(1, round(gps_step / dt)),
+            gps_decay=math.exp(-gps_step / suite.gps_correlation_s),
+            gps_sigma=suite.gps_horizontal_sigma_m,
+            gps_velocity_sigma=suite.gps_velocity_sigma_m_s,
+            baro_sigma=suite.baro_sigma_m,
+            baro_drift_decay=math.exp(-dt / suite.baro_drift_correlation_s),
+            baro_drift_sigma=suite.baro_drift_sigma_m,
+            attitude_decay=math.exp(-dt / suite.attitude_correlation_s),
+            attitude_sigma=suite.attitude_sigma_rad,
+            gyro_sigma=suite.gyro_noise_density * math.sqrt(1.0 / dt),
+            gyro_bias_sigma=suite.gyro_bias_sigma_rad_s,
+        )
+        """The error processes per tick as the kernel reads them (``fgs_params``)."""
+        self._vehicles = (kernel.VehicleStruct * num_vehicles)()
+        self.bank = kernel.BankStruct(
+            num_vehicles, 0, ctypes.pointer(self.params), ctypes.cast(self._vehicles, ctypes.POINTER(kernel.VehicleStruct))
+        )
+        """The context of the estimator hook (``fgs_bank``)."""
+        self.estimates = np.zeros((num_vehicles, PACKED_WIDTH))
+        """(N, 24) the last estimate rows: the true rows with position, velocity, quaternion and body rates estimated."""
+        self.reset(np.arange(num_vehicles, dtype=np.uint64))
 
-    def reset(self, rng: np.random.Generator) -> None:
-        """New episode: draw the stationary errors and the gyro bias from ``rng``."""
-        self._rng = rng
-        self._gps_error.reset(rng)
-        self._baro_drift.reset(rng)
-        self._attitude_error.reset(rng)
-        self._gyro_bias = self.suite.gyro_bias_sigma_rad_s * rng.standard_normal((self.num_vehicles, 3))
-        self._tick = 0
+    @property
+    def hook(self) -> tuple[int, object, int, np.ndarray]:
+        """``(function, context, context address, estimate rows)`` for :meth:`World.attach
+        <formation_gym.envs.world.World.attach>`'s ``estimator``."""
+        return function_address(self._kernel, "fgs_estimate"), self.bank, ctypes.addressof(self.bank), self.estimates
 
-    def estimate(self, states: VehicleStates) -> StateEstimate:
-        """The estimate for this tick (advances the error processes by one tick)."""
-        rng, suite, count = self._rng, self.suite, self.num_vehicles
-        if self._tick % self._gps_period_ticks == 0:
-            self._held_xy = states.position[:, :2] + self._gps_error.step(rng)
-            self._held_velocity = states.velocity + suite.gps_velocity_sigma_m_s * rng.standard_normal((count, 3))
-        self._tick += 1
-        altitude = states.position[:, 2] + self._baro_drift.step(rng) + suite.baro_sigma_m * rng.standard_normal(count)
-        position = np.column_stack([self._held_xy, altitude])
-        half = 0.5 * self._attitude_error.step(rng)
-        # A small rotation error applied in the body frame (first-order quaternion of the error angles).
-        error = np.column_stack([half, np.ones(count)])
-        error /= np.linalg.norm(error, axis=1, keepdims=True)
-        quaternion = quaternion_multiply(states.quaternion, error)
-        rates = states.body_rates + self._gyro_bias + self._gyro_sigma * rng.standard_normal((count, 3))
-        return StateEstimate(position=position, velocity=self._held_velocity.copy(), quaternion=quaternion, body_rates=rates)
+    def reset(self, seeds: Sequence[int] | np.ndarray) -> None:
+        """New episode for every vehicle: vehicle i's stream seeded with ``seeds[i]`` (N integers in [0, 2**64)), its
+        stationary errors and gyro bias drawn from it.
+
+        Raises:
+            ConfigError: Not N seeds, or one outside [0, 2**64).
+        """
+        self.reset_vehicles(range(self.num_vehicles), seeds)
+
+    def reset_vehicles(self, indices: Sequence[int], seeds: Sequence[int] | np.ndarray) -> None:
+        """New episode for the vehicles ``indices`` only, vehicle ``indices[k]`` seeded with ``seeds[k]``; the others'
+        streams and errors run on.
+
+        Raises:
+            ConfigError: An index out of range, not one seed per index, or a seed outside [0, 2**64).
+        """
+        rows = [int(index) for index in indices]
+        values = [int(seed) for seed in np.asarray(seeds).ravel()]
+        if len(values) != len(rows) or not all(0 <= seed < SEED_LIMIT for seed in values):
+            raise ConfigError("seeds", seeds, f"must be {len(rows)} integers in [0, 2**64), one per vehicle")
+        if not all(0 <= index < self.num_vehicles for index in rows):
+            raise ConfigError("indices", indices, f"must be vehicle indices in [0, {self.num_vehicles})")
+        for index, seed in zip(rows, values):
+            self._kernel.fgs_reset(ctypes.byref(self.params), ctypes.byref(self._vehicles[index]), seed)
+
+    def estimate(self, states: VehicleStates) -> VehicleStates:
+        """This tick's estimate of ``states`` (advances every vehicle's error processes by one tick), as states whose
+        position, velocity, quaternion and body rates are estimated (the rotor and airspeed columns are the true ones).
+
+        Raises:
+            ConfigError: ``states`` of another number of vehicles.
+        """
+        if states.num_vehicles != self.num_vehicles:
+            raise ConfigError("states", states.num_vehicles, f"must hold {self.num_vehicles} vehicles")
+        rows = np.ascontiguousarray(states.packed, dtype=np.float64)
+        self._kernel.fgs_estimate(ctypes.byref(self.bank), rows.ctypes.data, self.estimates.ctypes.data)
+        return VehicleStates(states.time, self.estimates.copy())
+
+
+def draw_seeds(rng: np.random.Generator, count: int) -> np.ndarray:
+    """``count`` 64-bit stream seeds (uint64) drawn from ``rng`` (an episode's generator), one per vehicle."""
+    return rng.integers(0, SEED_LIMIT, size=count, dtype=np.uint64)

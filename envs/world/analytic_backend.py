@@ -1,4 +1,4 @@
-"""Analytic backend: the thesis Newton-Euler equations (thesis ch. 3) integrated with RK4 in NumPy.
+"""Analytic backend: the thesis Newton-Euler equations (thesis ch. 3) integrated with RK4, in C.
 
 State per vehicle: position p and velocity v (world ENU), attitude quaternion
 q ([x, y, z, w], body to world) and body rates w_b (FLU). With the body force
@@ -9,122 +9,102 @@ F_b (rotor thrust along body z plus drag) and body torque tau held over a subste
     q' = 1/2 q (x) [w_b, 0]
     w_b' = I^-1 (tau - w_b x I w_b)
 
-The quaternion form is the same rigid-body model as the thesis's Z-X-Y Euler
-equations without their singularity. The ground is an inelastic floor (the
-vehicle rests on it); contacts with obstacles and other vehicles are detected
-(vehicle as an upright cylinder of the vehicle's collision size) but not
-resolved: bodies pass through and the event is reported.
+with R(q) the unit-quaternion rotation matrix and I the principal inertia. One classical
+Runge-Kutta (RK4) step per substep, then q renormalised. The quaternion form is the same
+rigid-body model as the thesis's Z-X-Y Euler equations without their singularity.
+
+Ground and contacts (after every substep):
+
+* the ground is an inelastic floor: a centre below the resting height h (half the vehicle's
+  collision height) is put back at h and, if it was moving down, its velocity is zeroed (its
+  attitude and rates are kept);
+* a vehicle touches the ground while its centre is at most h + 1e-9 m up (a vehicle resting on
+  the floor reports a ground contact every substep);
+* the vehicle is an upright cylinder of the vehicle's collision radius r and height 2h: it touches
+  a box when its axis comes within r of the box's footprint and their heights overlap, an upright
+  cylinder when the axes are within r + R and the heights overlap, a sphere when the sphere's
+  centre is within R of the cylinder; two vehicles touch when their axes are within 2r and their
+  centres within 2h in height (unless vehicle contacts are off);
+* contacts other than the floor are detected, not resolved: bodies pass through, and the event is
+  reported.
+
+The integrator, the floor and the contacts are the world kernel's (``src/fg_rigid.c``); the world's C
+tick loop (:mod:`~formation_gym.envs.world.tick_loop`) steps them for all N vehicles at once. This
+module holds what the kernel reads: the constants (:class:`~formation_gym.envs.world.kernel.RigidParams`),
+the obstacles (:class:`~formation_gym.envs.world.kernel.Obstacle`) and the body rows.
 """
 
 from __future__ import annotations
 
+import ctypes
+from collections.abc import Sequence
+
 import numpy as np
 
-from formation_gym.envs.world.backend import ANGULAR_VELOCITY, POSITION, QUATERNION, ROTATION, STATE_WIDTH, VELOCITY
-from formation_gym.envs.world.rotation import quaternion_multiply, quaternion_to_matrix, rotate_to_world
+from formation_gym.envs.world.kernel import BODY_WIDTH, Obstacle, RigidParams
 from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, SphereObstacle, WorldSpec
-from formation_gym.envs.world.states import CollisionKind
 from formation_gym.vehicles import GRAVITY, VehicleParams
+
+#: fgw_obstacle shape codes (src/fg_rigid.h).
+SHAPE_CODES: dict[type, int] = {BoxObstacle: 0, CylinderObstacle: 1, SphereObstacle: 2}
+
+#: Columns of a body row (BODY_WIDTH doubles).
+POSITION, VELOCITY, QUATERNION, RATES = slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)
+
+
+def _obstacle(obstacle: BoxObstacle | CylinderObstacle | SphereObstacle) -> Obstacle:
+    if isinstance(obstacle, BoxObstacle):
+        data = (*obstacle.lower, *obstacle.upper)
+    elif isinstance(obstacle, CylinderObstacle):
+        data = (*obstacle.center, obstacle.radius, obstacle.z_min, obstacle.z_max, 0.0)
+    else:
+        data = (*obstacle.center, obstacle.radius, 0.0, 0.0)
+    return Obstacle(SHAPE_CODES[type(obstacle)], 0, tuple(float(value) for value in data))
 
 
 class AnalyticBackend:
-    """RK4 integration of N rigid quads; same interface as the pybullet backend.
+    """N rigid quads for the kernel's RK4 model: their body rows, constants and the world's obstacles.
 
     Args:
         vehicle: Parameters of every vehicle.
         num_vehicles: N.
         spec: Ground and obstacles.
         substep_dt: Integration step, s.
+        vehicle_contacts: Report contacts between vehicles.
     """
 
-    def __init__(self, vehicle: VehicleParams, num_vehicles: int, spec: WorldSpec, substep_dt: float) -> None:
+    def __init__(
+        self, vehicle: VehicleParams, num_vehicles: int, spec: WorldSpec, substep_dt: float, *, vehicle_contacts: bool = True
+    ) -> None:
         frame = vehicle.airframe
-        self.mass = frame.mass
-        self.inertia = np.asarray(frame.inertia)
-        self.dt = substep_dt
-        self.radius = frame.collision_radius
-        self.half_height = 0.5 * frame.collision_height
-        self.spec = spec
-        self._state = np.zeros((num_vehicles, 13))
-        self._state[:, 9] = 1.0
-        self._out = np.zeros((num_vehicles, STATE_WIDTH))
+        self.params = RigidParams(
+            frame.mass, tuple(float(value) for value in frame.inertia), GRAVITY, substep_dt, frame.collision_radius,
+            0.5 * frame.collision_height, int(spec.ground), int(vehicle_contacts),
+        )
+        """The constants as the kernel reads them (``fgw_rigid_params``)."""
+        self.obstacles = (Obstacle * max(1, len(spec.obstacles)))(*map(_obstacle, spec.obstacles))
+        """The obstacles as the kernel reads them (``fgw_obstacle``; one unused entry when there are none)."""
+        self.obstacle_count = len(spec.obstacles)
+        self.bodies = np.zeros((num_vehicles, BODY_WIDTH))
+        """(N, 13) body rows: position, velocity (world ENU), quaternion [x, y, z, w], body rates (FLU)."""
+        self.bodies[:, QUATERNION.stop - 1] = 1.0
+
+    def loop_arguments(self) -> tuple[int, int, int, int]:
+        """What the tick loop's ``analytic=`` takes: the addresses of the constants, the body rows and the obstacles,
+        and the obstacle count."""
+        return (ctypes.addressof(self.params), int(self.bodies.ctypes.data), ctypes.addressof(self.obstacles),
+                self.obstacle_count)
 
     def reset(self, positions: np.ndarray, quaternions: np.ndarray) -> None:
-        self._state[:] = 0.0
-        self._state[:, 0:3] = positions
-        self._state[:, 6:10] = quaternions
+        """Every body at rest at (N, 3) positions with (N, 4) [x, y, z, w] attitudes."""
+        self.reset_vehicles(range(len(self.bodies)), positions, quaternions)
 
-    def _derivative(self, state: np.ndarray, force: np.ndarray, torque: np.ndarray) -> np.ndarray:
-        quaternion = state[:, 6:10]
-        rates = state[:, 10:13]
-        rotation = quaternion_to_matrix(quaternion)
-        derivative = np.empty_like(state)
-        derivative[:, 0:3] = state[:, 3:6]
-        derivative[:, 3:6] = rotate_to_world(rotation, force) / self.mass
-        derivative[:, 5] -= GRAVITY
-        rate_quaternion = np.concatenate([rates, np.zeros((rates.shape[0], 1))], axis=1)
-        derivative[:, 6:10] = 0.5 * quaternion_multiply(quaternion, rate_quaternion)
-        momentum = self.inertia * rates
-        derivative[:, 10:13] = (torque - np.cross(rates, momentum)) / self.inertia
-        return derivative
-
-    def step(self, force: np.ndarray, torque: np.ndarray) -> None:
-        """Advance one substep holding the (N, 3) body force, N, and body torque, N*m (body FLU)."""
-        state, dt = self._state, self.dt
-        k1 = self._derivative(state, force, torque)
-        k2 = self._derivative(state + 0.5 * dt * k1, force, torque)
-        k3 = self._derivative(state + 0.5 * dt * k2, force, torque)
-        k4 = self._derivative(state + dt * k3, force, torque)
-        state += (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        state[:, 6:10] /= np.linalg.norm(state[:, 6:10], axis=1, keepdims=True)
-        if self.spec.ground:
-            self._rest_on_ground()
-
-    def _rest_on_ground(self) -> None:
-        state = self._state
-        below = state[:, 2] < self.half_height
-        if below.any():
-            state[below, 2] = self.half_height
-            state[below, 3:6] = np.where(state[below, 5:6] < 0.0, 0.0, state[below, 3:6])
-
-    def read(self) -> np.ndarray:
-        """The state as (N, 22) rows (backend.py layout); the same array every call."""
-        state, out = self._state, self._out
-        rotation = quaternion_to_matrix(state[:, 6:10])
-        out[:, POSITION] = state[:, 0:3]
-        out[:, QUATERNION] = state[:, 6:10]
-        out[:, VELOCITY] = state[:, 3:6]
-        out[:, ANGULAR_VELOCITY] = rotate_to_world(rotation, state[:, 10:13])
-        out[:, ROTATION] = rotation.reshape(-1, 9)
-        return out
-
-    def contacts(self) -> list[tuple[int, CollisionKind, int]]:
-        position = self._state[:, 0:3]
-        events: list[tuple[int, CollisionKind, int]] = []
-        for vehicle, (x, y, z) in enumerate(position.tolist()):
-            if self.spec.ground and z <= self.half_height + 1e-9:
-                events.append((vehicle, CollisionKind.GROUND, -1))
-            for index, obstacle in enumerate(self.spec.obstacles):
-                if self._touches(obstacle, x, y, z):
-                    events.append((vehicle, CollisionKind.OBSTACLE, index))
-            for other, (x2, y2, z2) in enumerate(position.tolist()):
-                if other != vehicle and np.hypot(x - x2, y - y2) <= 2 * self.radius and abs(z - z2) <= 2 * self.half_height:
-                    events.append((vehicle, CollisionKind.VEHICLE, other))
-        return events
-
-    def _touches(self, obstacle: BoxObstacle | CylinderObstacle | SphereObstacle, x: float, y: float, z: float) -> bool:
-        low, high = z - self.half_height, z + self.half_height
-        if isinstance(obstacle, BoxObstacle):
-            (x0, y0, z0), (x1, y1, z1) = obstacle.lower, obstacle.upper
-            horizontal = np.hypot(x - np.clip(x, x0, x1), y - np.clip(y, y0, y1))
-            return horizontal <= self.radius and low <= z1 and high >= z0
-        if isinstance(obstacle, CylinderObstacle):
-            horizontal = np.hypot(x - obstacle.center[0], y - obstacle.center[1])
-            return horizontal <= self.radius + obstacle.radius and low <= obstacle.z_max and high >= obstacle.z_min
-        cx, cy, cz = obstacle.center
-        horizontal = max(np.hypot(x - cx, y - cy) - self.radius, 0.0)
-        vertical = max(abs(z - cz) - self.half_height, 0.0)
-        return np.hypot(horizontal, vertical) <= obstacle.radius
+    def reset_vehicles(self, indices: Sequence[int], positions: np.ndarray, quaternions: np.ndarray) -> None:
+        """The bodies ``indices`` at rest at (K, 3) positions with (K, 4) attitudes; the others untouched."""
+        rows = np.asarray(indices, dtype=int)
+        self.bodies[rows] = 0.0
+        self.bodies[rows, POSITION] = positions
+        self.bodies[rows, QUATERNION] = quaternions
 
     def close(self) -> None:
         """Nothing to release."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+from collections.abc import Sequence
 from typing import Protocol
 
 import numpy as np
@@ -15,11 +16,12 @@ class Backend(enum.Enum):
     PYBULLET = "pybullet"
     """Bullet physics with contacts (the default)."""
     ANALYTIC = "analytic"
-    """The thesis Newton-Euler equations integrated with RK4 in NumPy; contacts are detected, not resolved."""
+    """The thesis Newton-Euler equations integrated with RK4 in C; contacts are detected, not resolved (the ground
+    is an inelastic floor)."""
 
 
-#: Column layout of the (N, 22) array that :meth:`RigidBodyBackend.read` returns. The first ten
-#: columns are those of :class:`~formation_gym.envs.world.states.VehicleStates`. Mirrored in src/fg_world.c.
+#: Column layout of the (N, 22) raw rows the tick loop reads from either backend's bodies. The first ten
+#: columns are those of :class:`~formation_gym.envs.world.states.VehicleStates`. Mirrored in fg_boundary.h.
 POSITION = slice(0, 3)  # world ENU, m
 VELOCITY = slice(3, 6)  # world ENU, m/s
 QUATERNION = slice(6, 10)  # [x, y, z, w], body -> world
@@ -29,12 +31,15 @@ STATE_WIDTH = 22
 
 
 class RigidBodyBackend(Protocol):
-    """What the world needs of every backend: placing the bodies and releasing them. Stepping is
-    backend-specific: the pybullet bodies are flown by the C tick loop, the analytic backend by
-    ``step``/``read``/``contacts`` (:class:`~formation_gym.envs.world.analytic_backend.AnalyticBackend`)."""
+    """What the world needs of every backend: placing the bodies and releasing them. Stepping is the C tick loop's
+    (:mod:`~formation_gym.envs.world.tick_loop`), on pybullet's bodies or on the analytic model's body rows
+    (:class:`~formation_gym.envs.world.analytic_backend.AnalyticBackend`)."""
 
     def reset(self, positions: np.ndarray, quaternions: np.ndarray) -> None:
         """Place the bodies at (N, 3) positions with (N, 4) [x, y, z, w] attitudes, at rest."""
+
+    def reset_vehicles(self, indices: Sequence[int], positions: np.ndarray, quaternions: np.ndarray) -> None:
+        """Place the bodies ``indices`` at (K, 3) positions with (K, 4) attitudes, at rest; the others untouched."""
 
     def close(self) -> None:
         """Release the backend's resources."""

@@ -2,7 +2,7 @@
 
 pybullet's Python functions are thin wrappers around the b3 C API
 (``PhysicsClientC_API.h``) that pybullet's own shared library exports. The C tick
-loop (``loop/fg_bullet_loop.c``) can submit the same commands directly, without
+loop (``loop/fg_bullet_bodies.c``) can submit the same commands directly, without
 their argument parsing and result tuples, and fewer of them: one state request per
 body gives its pose and its velocity (``getBasePositionAndOrientation`` and
 ``getBaseVelocity`` each request the whole state). The results are bit for bit

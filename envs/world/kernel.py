@@ -1,15 +1,16 @@
-"""Opening the world's per-substep arithmetic in C (``envs/world/src/fg_world.c``) with ctypes.
+"""Opening the world's kernel in C (``envs/world/src``) with ctypes.
 
 It holds the only implementation of the motor lag, the rotor thrust, the aerodynamic effects
 (ground effect, body and rotor drag, downwash, the Dryden wind filter) and the packing
-of the vehicle states (body-frame rates and airspeed). ``pip install`` (setup.py) compiles it
-once, into the pybullet tick loop's extension module ``_bullet_loop``, which exports the kernel's
-functions; the analytic backend's substeps, :class:`~formation_gym.envs.world.rotors.MotorBank`
-and :class:`~formation_gym.envs.world.wind.WindField` call them here, through ctypes, from that
-same file. :data:`LIBRARY` declares each function's argument and result types (once, so calls
-cost no per-call type inference) and the kernel's layout, which :func:`load_kernel` checks:
-its ABI version, the size of every struct mirrored here and the state-row widths it was compiled
-with (``fg_boundary.h``), against :data:`~formation_gym.envs.world.backend.STATE_WIDTH` and
+of the vehicle states (body-frame rates and airspeed), ``fg_world.c``, and of the analytic
+backend's rigid-body model (RK4, ground floor, contacts), ``fg_rigid.c``. ``pip install``
+(setup.py) compiles it once, into the world's tick-loop extension module ``_tick_loop``, which
+calls it directly and exports the kernel's functions; :class:`~formation_gym.envs.world.rotors.MotorBank`,
+:class:`~formation_gym.envs.world.wind.WindField` and the world's resets call them here, through
+ctypes, from that same file. :data:`LIBRARY` declares each function's argument and result types
+(once, so calls cost no per-call type inference) and the kernel's layout, which :func:`load_kernel`
+checks: its ABI version, the size of every struct mirrored here and the state-row widths it was
+compiled with (``fg_boundary.h``), against :data:`~formation_gym.envs.world.backend.STATE_WIDTH` and
 :data:`~formation_gym.envs.world.states.PACKED_WIDTH`.
 """
 
@@ -23,10 +24,14 @@ from formation_gym.envs.world.backend import STATE_WIDTH
 from formation_gym.envs.world.states import PACKED_WIDTH
 
 #: The file the kernel is opened from: the tick loop's extension module, beside this module.
-LIBRARY_PATH = extension_path(__file__, "_bullet_loop")
+LIBRARY_PATH = extension_path(__file__, "_tick_loop")
 
 #: Must equal FGW_ABI_VERSION in src/fg_world.h.
-ABI_VERSION = 1
+ABI_VERSION = 2
+
+#: Doubles per body row of the analytic model (FGW_BODY_WIDTH, src/fg_rigid.h): position, velocity (world ENU),
+#: quaternion [x, y, z, w], body rates (FLU).
+BODY_WIDTH = 13
 
 
 class RotorParams(ctypes.Structure):
@@ -71,6 +76,29 @@ class Wind(ctypes.Structure):
     ]
 
 
+class RigidParams(ctypes.Structure):
+    """fgw_rigid_params (src/fg_rigid.h): mass kg, principal inertia kg m^2 (body x, y, z), gravity m/s^2, substep s,
+    collision cylinder radius and half height m, whether there is a ground plane and vehicle-vehicle contacts."""
+
+    _fields_ = [
+        ("mass", ctypes.c_double),
+        ("inertia", ctypes.c_double * 3),
+        ("gravity", ctypes.c_double),
+        ("dt", ctypes.c_double),
+        ("radius", ctypes.c_double),
+        ("half_height", ctypes.c_double),
+        ("ground", ctypes.c_int32),
+        ("vehicle_contacts", ctypes.c_int32),
+    ]
+
+
+class Obstacle(ctypes.Structure):
+    """fgw_obstacle (src/fg_rigid.h): a shape code (:data:`.analytic_backend.SHAPE_CODES`) and its six numbers, m:
+    box lower and upper corners; cylinder centre x, y, radius, z_min, z_max; sphere centre x, y, z, radius."""
+
+    _fields_ = [("shape", ctypes.c_int32), ("reserved", ctypes.c_int32), ("data", ctypes.c_double * 6)]
+
+
 _P = ctypes.c_void_p
 _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fgw_thrusts": (None, [ctypes.POINTER(RotorParams), ctypes.c_int, _P, _P, _P]),
@@ -89,7 +117,8 @@ LIBRARY = CLibrary(
     prefix="fgw",
     mirror=__name__,
     abi_version=ABI_VERSION,
-    struct_sizes={RotorParams: "fgw_rotor_params_size", Model: "fgw_model_size", Wind: "fgw_wind_size"},
+    struct_sizes={RotorParams: "fgw_rotor_params_size", Model: "fgw_model_size", Wind: "fgw_wind_size",
+                  RigidParams: "fgw_rigid_params_size", Obstacle: "fgw_obstacle_size"},
     signatures=_SIGNATURES,
     row_widths={"FG_RAW_WIDTH": STATE_WIDTH, "FG_PACKED_WIDTH": PACKED_WIDTH},
 )

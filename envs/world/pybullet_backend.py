@@ -3,12 +3,17 @@
 Always DIRECT (headless) unless a GUI is asked for, never real-time: the
 world steps only when told to. Bodies are loaded once; a reset only moves
 them (no URDF reloads). The substeps are flown by the C tick loop
-(:mod:`~formation_gym.envs.world.bullet_loop`), which costs, per quad and substep,
+(:mod:`~formation_gym.envs.world.tick_loop`), which costs, per quad and substep,
 one state read (position/attitude and velocity) and two wrench calls: the rotor
 thrusts summed along body z plus the drag, at the centre of mass, and the body
 torque sum_i (r_i x T_i e_z) + reaction torques. For a rigid body this is exactly
 the same motion as applying each rotor's thrust at its arm, at two pybullet calls
 instead of five.
+
+With ``vehicle_contacts=False`` the vehicles pass through each other: their collision filter mask leaves out the
+group they are in (pybullet's default group of a dynamic body), so Bullet never pairs two vehicles, while each
+vehicle still collides with the ground and the obstacles (static bodies, in the static group). The vehicles of
+independent envs flown in one world overlap in space so.
 
 The backend owns its client by identity: pybullet hands a disconnected client's id to the next
 connection, so the backend keeps the C handle behind its id (where
@@ -20,6 +25,7 @@ After that its :attr:`~PybulletBackend.client` raises :class:`~formation_gym.err
 from __future__ import annotations
 
 import weakref
+from collections.abc import Sequence
 
 import numpy as np
 import pybullet
@@ -36,6 +42,10 @@ _OBSTACLE_RGBA = (0.55, 0.55, 0.6, 1.0)
 
 #: Where bodies are parked during a reset, m (far from anything in any world).
 _PARKING_M = 1.0e5
+
+#: Bullet's broadphase filter groups (btBroadphaseProxy): a dynamic body is in DefaultFilter, a static one in
+#: StaticFilter; AllFilter is every group.
+_DEFAULT_FILTER, _ALL_FILTER = 1, -1
 
 #: How many clients pybullet can hold at once (MAX_PHYSICS_CLIENTS in pybullet.c): its client ids are below it.
 MAX_PHYSICS_CLIENTS = 1024
@@ -62,13 +72,15 @@ class PybulletBackend:
         spec: Ground and obstacles (effects are the world's business, not Bullet's).
         substep_dt: Bullet's fixed time step, s.
         gui: Open the pybullet GUI instead of the headless DIRECT mode.
+        vehicle_contacts: Let vehicles collide with each other (else they pass through each other).
 
     Raises:
         ConfigError: ``gui`` without a display (see :func:`~formation_gym.envs.world.camera.require_display`).
     """
 
     def __init__(
-        self, vehicle: VehicleParams, num_vehicles: int, spec: WorldSpec, substep_dt: float, *, gui: bool = False
+        self, vehicle: VehicleParams, num_vehicles: int, spec: WorldSpec, substep_dt: float, *, gui: bool = False,
+        vehicle_contacts: bool = True,
     ) -> None:
         if gui:
             require_display("gui", gui)
@@ -98,6 +110,8 @@ class PybulletBackend:
             )
             # Bullet damps multibodies by default (0.04): a quad in still air has no such damping.
             pybullet.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid)
+            if not vehicle_contacts:
+                pybullet.setCollisionFilterGroupMask(body, -1, _DEFAULT_FILTER, _ALL_FILTER ^ _DEFAULT_FILTER, physicsClientId=cid)
             self.bodies.append(body)
             self._kinds[body] = (CollisionKind.VEHICLE, index)
 
@@ -143,14 +157,22 @@ class PybulletBackend:
         return pybullet.createMultiBody(0.0, collision, visual, center, physicsClientId=cid)
 
     def reset(self, positions: np.ndarray, quaternions: np.ndarray) -> None:
+        """Every body at rest at (N, 3) positions with (N, 4) [x, y, z, w] attitudes."""
+        self.reset_vehicles(range(len(self.bodies)), positions, quaternions)
+
+    def reset_vehicles(self, indices: Sequence[int], positions: np.ndarray, quaternions: np.ndarray) -> None:
+        """The bodies ``indices`` at rest at (K, 3) positions with (K, 4) attitudes; the others are not moved.
+
+        Bullet keeps contact manifolds (points and cached impulses) across a pose reset, so an episode
+        starting where the last one touched the ground would differ from a fresh world. Parking the
+        bodies far apart and refreshing the contacts drops every old point of theirs first.
+        """
         cid = self.client
-        # Bullet keeps contact manifolds (points and cached impulses) across a pose reset, so an
-        # episode starting where the last one touched the ground would differ from a fresh world.
-        # Parking the bodies far apart and refreshing the contacts drops every old point first.
-        for index, body in enumerate(self.bodies):
+        bodies = [self.bodies[index] for index in indices]
+        for index, body in zip(indices, bodies):
             pybullet.resetBasePositionAndOrientation(body, (_PARKING_M + 10.0 * index, 0.0, _PARKING_M), (0.0, 0.0, 0.0, 1.0), cid)
         pybullet.performCollisionDetection(cid)
-        for body, position, quaternion in zip(self.bodies, positions.tolist(), quaternions.tolist()):
+        for body, position, quaternion in zip(bodies, positions.tolist(), quaternions.tolist()):
             pybullet.resetBasePositionAndOrientation(body, position, quaternion, physicsClientId=cid)
             pybullet.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=cid)
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -47,9 +48,10 @@ class MotorBank:
         self._params = ctypes.pointer(RotorParams(self.lag_gain, self.max_speed, self.thrust_coefficient))
         self._speeds_p, self._thrust_p = address(self.speeds), address(self.thrust)
 
-    def reset(self, speeds: np.ndarray | float = 0.0) -> None:
-        """Set the rotor speeds, rad/s (0 = stopped; e.g. the hover speed for a start in the air)."""
-        self.speeds[:] = speeds
+    def reset(self, speeds: np.ndarray | float = 0.0, vehicles: Sequence[int] | None = None) -> None:
+        """Set the rotor speeds, rad/s (0 = stopped; e.g. the hover speed for a start in the air), of every vehicle
+        or of those of ``vehicles`` (indices)."""
+        self.speeds[slice(None) if vehicles is None else list(vehicles)] = speeds
 
     def check(self, commands: np.ndarray) -> np.ndarray:
         """``commands`` as a C-contiguous float64 (N, 4) array (once per world step).
@@ -67,9 +69,19 @@ class MotorBank:
             commands = np.ascontiguousarray(commands)
         return commands
 
-    def update_thrust(self, factor: np.ndarray | None = None) -> None:
-        """:attr:`thrust` from the current speeds (times ``factor`` (N, 4) when given)."""
+    def update_thrust(self, factor: np.ndarray | None = None, vehicles: Sequence[int] | None = None) -> None:
+        """:attr:`thrust` from the current speeds (times ``factor`` (N, 4) when given), of every vehicle or only of
+        those of ``vehicles`` (indices: the others' thrusts are kept)."""
         factor = None if factor is None else np.ascontiguousarray(factor, dtype=float)  # kept alive for the call
-        self._kernel.fgw_thrusts(
-            self._params, self.num_vehicles, self._speeds_p, None if factor is None else address(factor), self._thrust_p
-        )
+        if vehicles is None:
+            self._kernel.fgw_thrusts(
+                self._params, self.num_vehicles, self._speeds_p, None if factor is None else address(factor), self._thrust_p
+            )
+            return
+        row = 4 * self.speeds.itemsize
+        for index in vehicles:
+            offset = row * int(index)
+            self._kernel.fgw_thrusts(
+                self._params, 1, self._speeds_p.value + offset, None if factor is None else factor.ctypes.data + offset,
+                self._thrust_p.value + offset,
+            )

@@ -6,11 +6,11 @@ toward their commands (first-order lag), rotor thrusts are scaled by ground
 effect, summed into a body wrench through the vehicle's thrust-to-wrench
 matrix, the drag forces on the airspeed (wind and downwash included) are
 added, and the backend integrates. The arithmetic is the world kernel's
-(``src/fg_world.c``); on pybullet the whole tick runs in the C tick loop
-(:mod:`~formation_gym.envs.world.bullet_loop`), which can also close the loop
-through a controller and an observer (:meth:`World.fly`). Collisions seen in
-any substep are reported, with the minimum pairwise separation of the vehicle
-centres.
+(``src/fg_world.c``, and ``src/fg_rigid.c`` for the analytic backend's rigid bodies); on
+both backends every tick runs in the C tick loop (:mod:`~formation_gym.envs.world.tick_loop`),
+which can also close the loop through an estimator, a controller and an observer
+(:meth:`World.fly`). Collisions seen in any substep are reported, with the minimum pairwise
+separation of the vehicle centres.
 
 Effect models (constants in ``src/fg_world.c``):
 
@@ -30,20 +30,21 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import math
+from collections.abc import Sequence
 from itertools import combinations
 from typing import NamedTuple
 
 import numpy as np
 
 from formation_gym.envs.world.analytic_backend import AnalyticBackend
-from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, VELOCITY, Backend, RigidBodyBackend
-from formation_gym.envs.world.bullet_loop import KIND_CODES, BulletLoop, Contact, collision_events
+from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, Backend
 from formation_gym.envs.world.kernel import Model, RotorParams, address, load_kernel
 from formation_gym.envs.world.pybullet_backend import PybulletBackend
 from formation_gym.envs.world.rotation import yaw_to_quaternion
 from formation_gym.envs.world.rotors import MotorBank
 from formation_gym.envs.world.spec import AeroEffect, WorldSpec
 from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, VehicleStates
+from formation_gym.envs.world.tick_loop import ContactScreen, TickLoop, collision_events
 from formation_gym.envs.world.wind import WindField
 from formation_gym.errors import ConfigError, EnvClosedError, NonFiniteInputError
 from formation_gym.vehicles import VehicleParams, load_vehicle
@@ -65,7 +66,7 @@ class Flight(NamedTuple):
 CONTACT_SCREEN_MARGIN_M = 0.1
 
 #: Switch each vehicle's ground pair off in pybullet while the vehicle cannot reach the ground within a tick
-#: (see :class:`~formation_gym.envs.world.bullet_loop.BulletLoop`): Bullet then skips testing it against the
+#: (see :class:`~formation_gym.envs.world.tick_loop.ContactScreen`): Bullet then skips testing it against the
 #: infinite plane, about a tenth of a hovering env step. Every contact is still made and reported, and a
 #: vehicle's flight alone (take-off, landing, obstacles) keeps the bits of the unswitched world. When a vehicle
 #: already touching another body reaches the ground, Bullet solves its contacts in another order than it
@@ -89,6 +90,9 @@ class World:
         dt: Length of one :meth:`step`, s.
         substeps: Backend steps per :meth:`step` (integer >= 1).
         gui: Show the pybullet GUI (pybullet backend only).
+        vehicle_contacts: Vehicles collide with (and report contacts with) each other. Off, they pass through each
+            other and report none (on pybullet a collision filter keeps Bullet from pairing them): the vehicles of
+            independent envs can share one world so, overlapping in space.
 
     Example:
         >>> import numpy as np
@@ -110,6 +114,8 @@ class World:
         dt: float = DEFAULT_DT,
         substeps: int = 1,
         gui: bool = False,
+        *,
+        vehicle_contacts: bool = True,
     ) -> None:
         if isinstance(num_vehicles, bool) or not isinstance(num_vehicles, int) or num_vehicles < 1:
             raise ConfigError("num_vehicles", num_vehicles, "must be an integer >= 1")
@@ -128,11 +134,16 @@ class World:
         self.substeps = substeps
         substep_dt = self.dt / substeps
         self._closed = False
-        self.backend: RigidBodyBackend
+        self.vehicle_contacts = bool(vehicle_contacts)
+        self.backend: PybulletBackend | AnalyticBackend
         if self.backend_kind is Backend.PYBULLET:
-            self.backend = PybulletBackend(self.vehicle, num_vehicles, self.spec, substep_dt, gui=gui)
+            self.backend = PybulletBackend(
+                self.vehicle, num_vehicles, self.spec, substep_dt, gui=gui, vehicle_contacts=self.vehicle_contacts
+            )
         else:
-            self.backend = AnalyticBackend(self.vehicle, num_vehicles, self.spec, substep_dt)
+            self.backend = AnalyticBackend(
+                self.vehicle, num_vehicles, self.spec, substep_dt, vehicle_contacts=self.vehicle_contacts
+            )
         self.motors = MotorBank(self.vehicle, num_vehicles, substep_dt)
         self.wind = WindField(self.spec.wind, substep_dt)
         effects = self.spec.effects
@@ -154,7 +165,7 @@ class World:
         self.time = 0.0
         self.collisions: tuple[CollisionEvent, ...] = ()
         # Buffers the kernel writes every substep (their addresses are fixed for the world's life).
-        self._raw = self.backend.read() if isinstance(self.backend, AnalyticBackend) else np.zeros((num_vehicles, STATE_WIDTH))
+        self._raw = np.zeros((num_vehicles, STATE_WIDTH))
         self._rotation = self._raw[:, ROTATION].reshape(-1, 3, 3)
         self._air = np.zeros((num_vehicles, 3))
         self._packed = np.zeros((num_vehicles, PACKED_WIDTH))
@@ -165,25 +176,26 @@ class World:
         self._pointers = {
             name: address(array)
             for name, array in (("raw", self._raw), ("speeds", self.motors.speeds), ("thrust", self.motors.thrust),
-                                ("air", self._air), ("packed", self._packed), ("force", self._force),
-                                ("torque", self._torque), ("wind", self.wind.velocity))
+                                ("air", self._air), ("packed", self._packed), ("wind", self.wind.velocity))
         }
         self._single_separation = float("inf") if num_vehicles == 1 else None
-        self._loop: BulletLoop | None = None
+        buffers = (self._raw, self.motors.speeds, self.motors.thrust, self._air, self._packed, self._force,
+                   self._torque, self._speed_before)
+        wind = None
+        if self._wind_on:
+            wind = (ctypes.addressof(self.wind.kernel_wind) if self._turbulent else None, self.wind.state, self.wind.velocity)
+        screen = None
         if isinstance(self.backend, PybulletBackend):
-            buffers = (self._raw, self.motors.speeds, self.motors.thrust, self._air, self._packed, self._force,
-                       self._torque, self._speed_before)
-            wind = None
-            if self._wind_on:
-                wind = (ctypes.addressof(self.wind.kernel_wind) if self._turbulent else None, self.wind.state, self.wind.velocity)
             frame = self.vehicle.airframe
             reach = math.hypot(frame.collision_radius, 0.5 * frame.collision_height) + CONTACT_SCREEN_MARGIN_M
             boxes = np.array([obstacle.bounding_box for obstacle in self.spec.obstacles], dtype=float).reshape(-1, 6)
-            self._loop = BulletLoop(
-                self.backend, ctypes.addressof(self.model), substeps, buffers, moving_air=self._moving_air,
-                state_every_substep=self._state_every_substep, wind=wind, screen=(reach, self.spec.ground, boxes, self.dt, GROUND_PAIR_SWITCH),
-            )
-        self._read_state()
+            screen = ContactScreen(reach, self.spec.ground, boxes, switch_ground_pairs=GROUND_PAIR_SWITCH,
+                                   vehicle_contacts=self.vehicle_contacts)
+        self._loop = TickLoop(
+            self.backend, ctypes.addressof(self.model), substeps, buffers, moving_air=self._moving_air,
+            state_every_substep=self._state_every_substep, wind=wind, tick_dt=self.dt, screen=screen,
+        )
+        self._loop.read()
         self._refresh_air_and_rows()
         self._publish()
 
@@ -236,12 +248,7 @@ class World:
         if positions is None:
             rest_height = 0.5 * self.vehicle.airframe.collision_height
             positions = np.column_stack([np.arange(count, dtype=float), np.zeros(count), np.full(count, rest_height)])
-        positions = np.asarray(positions, dtype=float)
-        yaws = np.zeros(count) if yaws is None else np.asarray(yaws, dtype=float)
-        if positions.shape != (count, 3) or not np.isfinite(positions).all():
-            raise ConfigError("positions", positions, f"must be a finite array of shape ({count}, 3)")
-        if yaws.shape != (count,) or not np.isfinite(yaws).all():
-            raise ConfigError("yaws", yaws, f"must be a finite array of shape ({count},)")
+        positions, yaws = self._poses(count, positions, yaws)
         if rng is not None:
             self._rng = rng
         elif seed is not None:
@@ -252,16 +259,72 @@ class World:
         self.wind.reset(self._rng)
         self.time = 0.0
         self.collisions = ()
-        self._read_state()
+        self._settle(None)
+        return self._states
+
+    def reset_vehicles(
+        self,
+        indices: Sequence[int],
+        positions: np.ndarray,
+        yaws: np.ndarray | None = None,
+        *,
+        hover: bool | np.ndarray = False,
+    ) -> VehicleStates:
+        """Put only the vehicles ``indices`` at rest at ``positions`` (K, 3) m with headings ``yaws`` (K,) rad (default
+        0), rotors at hover speed where ``hover`` (a bool or a (K,) bool array), else stopped; the other vehicles,
+        the wind, the clock and :attr:`collisions` are left as they are.
+
+        A vehicle reset so flies on as vehicle 0 of a fresh one-vehicle world reset at the same pose would, bit for
+        bit, as long as nothing couples it to the others (vehicle contacts off or out of reach, no downwash; on
+        pybullet a vehicle resting on the ground while another is reset may drift in its last bits: Bullet's contact
+        refresh of the reset runs over every pair). Its speed at the end of the last tick is gone, so its next
+        ground-pair switch and contact speeds are those of a vehicle at rest.
+
+        Raises:
+            ConfigError: An index out of range or repeated, or poses of the wrong shape or not finite.
+            EnvClosedError: After :meth:`close`.
+        """
+        self.require_open("reset_vehicles()")
+        rows = [int(index) for index in np.asarray(indices, dtype=int).ravel()]
+        if len(set(rows)) != len(rows) or not all(0 <= index < self.num_vehicles for index in rows):
+            raise ConfigError("indices", indices, f"must be distinct vehicle indices in [0, {self.num_vehicles})")
+        count = len(rows)
+        positions, yaws = self._poses(count, positions, yaws)
+        if count == 0:
+            return self._states
+        self.backend.reset_vehicles(rows, positions, yaw_to_quaternion(yaws))
+        hovering = np.broadcast_to(np.asarray(hover, dtype=bool), (count,))
+        self.motors.reset(np.where(hovering, self.vehicle.hover_rotor_speed, 0.0)[:, None], vehicles=rows)
+        self._settle(rows)
+        return self._states
+
+    @staticmethod
+    def _poses(count: int, positions: np.ndarray, yaws: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """``positions`` (count, 3) and ``yaws`` (count,) as finite float arrays (yaws default 0).
+
+        Raises:
+            ConfigError: On another shape or a non-finite entry.
+        """
+        positions = np.asarray(positions, dtype=float)
+        yaws = np.zeros(count) if yaws is None else np.asarray(yaws, dtype=float)
+        if positions.shape != (count, 3) or not np.isfinite(positions).all():
+            raise ConfigError("positions", positions, f"must be a finite array of shape ({count}, 3)")
+        if yaws.shape != (count,) or not np.isfinite(yaws).all():
+            raise ConfigError("yaws", yaws, f"must be a finite array of shape ({count},)")
+        return positions, yaws
+
+    def _settle(self, vehicles: list[int] | None) -> None:
+        """After placing the bodies of ``vehicles`` (None: all): read the states, the thrusts of those vehicles' rotors
+        at their new heights, the air and the rows, and publish the state."""
+        self._loop.read()
         if self.model.ground_effect:
-            factor = np.empty((count, 4))
-            self._kernel.fgw_ground_factor(self._model_ref, count, self._pointers["raw"], address(factor))
-            self.motors.update_thrust(factor)
+            factor = np.empty((self.num_vehicles, 4))
+            self._kernel.fgw_ground_factor(self._model_ref, self.num_vehicles, self._pointers["raw"], address(factor))
+            self.motors.update_thrust(factor, vehicles)
         else:
-            self.motors.update_thrust()
+            self.motors.update_thrust(vehicles=vehicles)
         self._refresh_air_and_rows()
         self._publish()
-        return self._states
 
     def step(self, rotor_speed_commands: np.ndarray, ticks: int = 1) -> VehicleStates:
         """Advance ``ticks`` ticks with the rotor speed commands (N, 4) rad/s held over them.
@@ -277,12 +340,9 @@ class World:
         commands = self.motors.check(rotor_speed_commands)
         if ticks != 1 and (isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1):
             raise ConfigError("ticks", ticks, "must be an integer >= 1")
-        if self._loop is not None:
-            _, bad_command, _, contacts, _ = self._loop.run(ticks, commands, self._noise(ticks) if self._turbulent else None)
-            if bad_command >= 0:
-                raise NonFiniteInputError("rotor_speed_commands", commands)
-        else:
-            contacts = [contact for tick in range(ticks) for contact in self._python_substeps(commands, tick)]
+        _, bad_command, _, contacts, _ = self._loop.run(ticks, commands, self._noise(ticks))
+        if bad_command >= 0:
+            raise NonFiniteInputError("rotor_speed_commands", commands)
         self.time += ticks * self.dt
         self.collisions = tuple(event for _, event in collision_events(contacts)) if contacts else ()
         self._publish()
@@ -292,47 +352,46 @@ class World:
         """Make the C tick loop call pybullet's Python functions instead of its C API from now on: the same
         bits, more slowly (for comparisons, ``formation-gym bench tick``). No effect on the analytic backend."""
         self.require_open("use_pybullet_python_functions()")
-        if self._loop is not None:
-            self._loop.use_python_functions()
+        self._loop.use_python_functions()
 
     @property
     def uses_pybullet_c_api(self) -> bool:
         """Whether the C tick loop submits through pybullet's b3 C API (else through its Python functions;
-        the same bits either way, see :mod:`~formation_gym.envs.world.bullet_c_api`)."""
-        return self._loop is not None and self._loop.uses_c_api
-
-    @property
-    def can_fly(self) -> bool:
-        """Whether :meth:`fly` is available (the pybullet backend's C tick loop)."""
-        return self._loop is not None
+        the same bits either way, see :mod:`~formation_gym.envs.world.bullet_c_api`). False on the analytic backend."""
+        return self._loop.uses_c_api
 
     def attach(
         self,
         controller: tuple[int, object, int, np.ndarray] | None,
         observer: tuple[int, object, int] | None,
         trace: tuple[np.ndarray, np.ndarray | None, np.ndarray | None] | None = None,
+        estimator: tuple[int, object, int, np.ndarray] | None = None,
     ) -> None:
         """Hooks for :meth:`fly`: ``controller = (function, context, context address, commands)`` steps before
-        each tick on the packed states and writes the (N, 4) rotor speed ``commands`` the tick flies;
-        ``observer = (function, context, context address)`` runs after each tick on the packed states
-        (C functions, see :mod:`~formation_gym.envs.world.bullet_loop`); ``trace = (rows, tally, tallies)``
-        records each tick of a run (:meth:`BulletLoop.set_trace <formation_gym.envs.world.bullet_loop.BulletLoop.set_trace>`).
+        each tick on the packed states (or on the estimate rows) and writes the (N, 4) rotor speed ``commands`` the
+        tick flies; ``estimator = (function, context, context address, estimates)`` runs before the controller and
+        writes the (N, 24) estimate rows it reads; ``observer = (function, context, context address)`` runs after
+        each tick on the packed states (C functions, see :mod:`~formation_gym.envs.world.tick_loop`);
+        ``trace = (rows, tally, tallies)`` records each tick of a run
+        (:meth:`TickLoop.set_trace <formation_gym.envs.world.tick_loop.TickLoop.set_trace>`). None leaves a hook as
+        it is.
 
         Raises:
-            ConfigError: On the analytic backend (no C tick loop).
             EnvClosedError: After :meth:`close`.
         """
         self.require_open("attach()")
-        loop = self._required_loop()
+        loop = self._loop
         if controller is not None:
             loop.set_controller(*controller)
+        if estimator is not None:
+            loop.set_estimator(*estimator)
         if observer is not None:
             loop.set_observer(*observer)
         if trace is not None:
             loop.set_trace(*trace)
 
     def fly(self, ticks: int) -> Flight:
-        """Fly ``ticks`` ticks under the attached controller (and observer) in one C call.
+        """Fly ``ticks`` ticks under the attached controller (and estimator and observer) in one C call.
 
         Returns:
             Every collision event seen, tick by tick, the ticks flown, the least separation over them and the
@@ -343,7 +402,7 @@ class World:
             EnvClosedError: After :meth:`close`.
         """
         self.require_open("fly()")
-        flown, bad_command, bad_observer, contacts, least = self._required_loop().run(ticks, None, self._noise(ticks))
+        flown, bad_command, bad_observer, contacts, least = self._loop.run(ticks, None, self._noise(ticks))
         self.time += flown * self.dt
         if contacts:
             seen = collision_events(contacts)
@@ -358,51 +417,16 @@ class World:
             raise NonFiniteInputError(what, max(bad_command, bad_observer))
         return Flight(every, flown, least, ticks_seen)
 
-    def _required_loop(self) -> BulletLoop:
-        if self._loop is None:
-            raise ConfigError("backend", self.backend_kind.value, "fly() needs the pybullet backend's C tick loop")
-        return self._loop
-
     def _noise(self, ticks: int) -> np.ndarray | None:
         """The wind filter's unit normals for ``ticks`` ticks (None without turbulence)."""
         return self.wind.noise(ticks * self.substeps) if self._turbulent else None
-
-    def _python_substeps(self, commands: np.ndarray, tick: int) -> list[Contact]:
-        """Tick ``tick`` of a step on the analytic backend: the kernel's substep arithmetic around the NumPy
-        integrator."""
-        pointers, kernel, count = self._pointers, self._kernel, self.num_vehicles
-        commands_p, stride = address(commands), commands.strides[0] // 8
-        air_p = pointers["air"] if self._moving_air else None
-        contacts: list[Contact] = []
-        for substep in range(self.substeps):
-            speed_before = np.linalg.norm(self._raw[:, VELOCITY], axis=1)
-            bad = kernel.fgw_substep_forces(
-                self._model_ref, count, pointers["raw"], commands_p, stride, air_p, pointers["speeds"],
-                pointers["thrust"], pointers["force"], pointers["torque"],
-            )
-            if bad >= 0:
-                raise NonFiniteInputError("rotor_speed_commands", commands)
-            if self._turbulent:
-                self.wind.step()
-            self.backend.step(self._force, self._torque)
-            if self._state_every_substep or substep == self.substeps - 1:
-                self.backend.read()
-            if self._moving_air:
-                self._update_air()
-            contacts += [
-                (tick, vehicle, KIND_CODES[kind], other, float(speed_before[vehicle]))
-                for vehicle, kind, other in self.backend.contacts()
-            ]
-        self._pack_rows()
-        return contacts
 
     def close(self) -> None:
         """Disconnect the backend (safe to call again). Every later call that steps, resets or reads the world
         raises :class:`~formation_gym.errors.EnvClosedError`, and the C tick loop refuses to run: pybullet
         hands the freed client id to the next world that connects. A world dropped unclosed disconnects its
         pybullet client when it is garbage-collected."""
-        if self._loop is not None:
-            self._loop.close()
+        self._loop.close()
         self.backend.close()
         self._closed = True
 
@@ -442,7 +466,7 @@ class World:
         """Minimum distance between two vehicle centres at the last state read, m (inf for one vehicle).
 
         Each squared distance is summed x, y, z in that order, as the C tick loop sums it (the same bits on
-        every CPU, and on both tick paths).
+        every CPU).
 
         Raises:
             EnvClosedError: After :meth:`close`.
@@ -463,13 +487,6 @@ class World:
         """
         self.require_open("rotation_matrices")
         return self._rotation.copy()
-
-    def _read_state(self) -> None:
-        """The bodies' state into the raw rows."""
-        if self._loop is not None:
-            self._loop.read()
-        else:
-            self.backend.read()
 
     def _refresh_air_and_rows(self) -> None:
         if self._moving_air:

@@ -2,13 +2,14 @@
  * fg_boundary.h - what every C library of formation_gym shares with the others and with Python.
  *
  * setup.py puts this folder (formation_gym/include) on the include path of every C target: the firmware
- * (firmware/src), the world kernel and its pybullet tick loop (envs/world/src, envs/world/loop), the energy
- * kernel (envs/energy/src) and the envs' step extension (envs/native). It holds the only C copy of
+ * (firmware/src), the world kernel and its tick loop (envs/world/src, envs/world/loop), the sensor estimator
+ * (envs/sensors/src), the energy kernel (envs/energy/src) and the envs' step extension (envs/native). It holds
+ * the only C copy of
  *   - FG_API, the export marker: every library is compiled with -fvisibility=hidden, so a function is
  *     visible to ctypes (or to another library) only when its declaration carries FG_API;
  *   - the layout of the two kinds of state rows, widths and columns (Python: envs/world/backend.py, STATE_WIDTH
  *     and the column slices; envs/world/states.py, PACKED_WIDTH and STATE_FIELDS);
- *   - the types of the hooks the world's C tick loop calls (envs/world/loop/fg_bullet_loop.c).
+ *   - the types of the hooks the world's C tick loop calls (envs/world/loop/fg_tick_loop.c).
  *
  * Checked boundaries. Each ctypes library exports, beside its API, the queries formation_gym/c_libraries.py
  * checks when it loads the library: <prefix>_abi_version() (uint32_t, the library's own ABI version), one
@@ -17,13 +18,13 @@
  * library whose answers differ from Python's mirrors is refused with a CLibraryError naming the library, the
  * query, both values and the rebuild command.
  *
- * Adding a library (say a sensor estimator, prefix fgs): include this header; mark its API declarations FG_API;
- * define fgs_abi_version() and an fgs_<struct>_size() per mirrored struct beside the API; a hook it provides is
- * declared with the hook type (`FG_API fg_estimator_fn fgs_estimate;` after adding fg_estimator_fn here, so the
- * compiler checks the provider against the loop); add it to setup.py (ctypes_library); describe it once in Python
- * as a formation_gym.c_libraries.CLibrary (signatures, ABI version, struct mirrors) opened by open_c_library;
- * and list it in tests/test_c_boundaries.py, which compares every library's exported symbols with that
- * description.
+ * Adding a library (as the sensor estimator, prefix fgs, was added): include this header; mark its API
+ * declarations FG_API; define <prefix>_abi_version() and a <prefix>_<struct>_size() per mirrored struct beside the
+ * API; a hook it provides is declared with the hook type (`FG_API fg_estimator_fn fgs_estimate;`, so the compiler
+ * checks the provider against the loop; a new kind of hook gets its type here and a field and a set_... method in
+ * the loop); add it to setup.py (ctypes_library); describe it once in Python as a
+ * formation_gym.c_libraries.CLibrary (signatures, ABI version, struct mirrors) opened by open_c_library; and list
+ * it in tests/test_c_boundaries.py, which compares every library's exported symbols with that description.
  */
 #ifndef FG_BOUNDARY_H
 #define FG_BOUNDARY_H
@@ -73,6 +74,12 @@
  * unchanged; rows are the n packed state rows (FG_PACKED_WIDTH doubles each) of the world's vehicles.
  * These are function types, so a provider declares its hook with one (`FG_API fg_controller_fn fg_step_rows;`)
  * and the compiler checks its definition against what the loop calls. */
+
+/* Before each tick, ahead of the controller: write into `estimates` (n rows of FG_PACKED_WIDTH doubles) what the
+ * controller reads instead of the true rows `rows`: each estimate row is its true row with the first
+ * FG_PACKED_ROTOR_SPEEDS doubles (position, velocity, quaternion, body rates) replaced by the estimate (the sensor
+ * estimator's fgs_estimate). The loop then calls the controller on `estimates`. */
+typedef void fg_estimator_fn(void *context, const double *rows, double *estimates);
 
 /* Before each tick: write the rotor speed commands the tick flies, into the rows the loop was given with the
  * hook; returns status bits (the firmware's fg_status_flag), which the loop does not read. */

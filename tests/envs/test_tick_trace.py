@@ -1,4 +1,4 @@
-"""The per-tick trace of a flight-stack run: filled by the C tick loop and by the Python tick path alike."""
+"""The per-tick trace of a flight-stack run, filled by the C tick loop on both backends."""
 
 from __future__ import annotations
 
@@ -7,15 +7,14 @@ import pytest
 
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
 from formation_gym.envs.tick_trace import TickTrace, first_tick
-from formation_gym.envs.world import CollisionEvent, CollisionKind
+from formation_gym.envs.world import Backend, CollisionEvent, CollisionKind
 from formation_gym.firmware import ArmRequest, Mode
 
 STARTS = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 1.5]])
 
 
-def _stack(in_c: bool) -> FlightStack:
-    stack = FlightStack(FlightStackConfig(num_vehicles=2))
-    stack.closed_loop_in_c = in_c and stack.closed_loop_in_c
+def _stack(backend: Backend) -> FlightStack:
+    stack = FlightStack(FlightStackConfig(num_vehicles=2, backend=backend))
     stack.reset(STARTS, np.zeros(2), np.random.default_rng(1))
     stack.controller.command(Mode.POSITION_HOLD, arm=ArmRequest.ARM, position=STARTS + [0.5, 0.5, 0.5], yaw=0.2)
     return stack
@@ -32,32 +31,29 @@ def _run(stack: FlightStack, ticks: int) -> tuple[np.ndarray, np.ndarray, list[n
     return stack.trace.rows[:ticks].copy(), stack.trace.energy_j[:ticks].copy(), singles
 
 
-def test_the_trace_holds_every_tick_of_the_last_run_on_both_tick_paths_bit_for_bit():
-    # Arrange
-    fast, slow = _stack(True), _stack(False)
-    assert fast.closed_loop_in_c and not slow.closed_loop_in_c
+@pytest.mark.parametrize("backend", list(Backend))
+def test_the_trace_holds_every_tick_of_the_last_run_bit_for_bit(backend):
+    # Arrange: one stack flown tick by tick, a twin flown in one long run
+    single, twin = _stack(backend), _stack(backend)
     # Act: a run longer than the trace held so far (it grows), after single ticks
-    rows_fast, energy_fast, singles_fast = _run(fast, 12)
-    rows_slow, energy_slow, singles_slow = _run(slow, 12)
-    # Assert: each single tick's trace row is that tick's end state; both paths record the same bits
-    for stack in (fast, slow):
+    _, _, singles = _run(single, 12)
+    twin.run(12)
+    # Assert: each single tick's end state is the long run's trace row of that tick
+    for stack in (single, twin):
         assert stack.trace.ticks == 12 and stack.trace.capacity >= 12
         np.testing.assert_array_equal(stack.trace.rows[11], stack.states.packed)
         np.testing.assert_array_equal(stack.trace.energy_j[11], stack.meter.energy_j)
         assert np.all(np.diff(stack.trace.energy_j[:12], axis=0) > 0)  # energy rises tick by tick
-    np.testing.assert_array_equal(rows_fast, rows_slow)
-    np.testing.assert_array_equal(energy_fast, energy_slow)
-    for (states_fast, joules_fast), (states_slow, joules_slow) in zip(singles_fast, singles_slow):
-        np.testing.assert_array_equal(states_fast, states_slow)
-        np.testing.assert_array_equal(joules_fast, joules_slow)
-    fast.close(), slow.close()
+    for tick, (states, joules) in enumerate(singles):
+        np.testing.assert_array_equal(twin.trace.rows[tick], states)
+        np.testing.assert_array_equal(twin.trace.energy_j[tick], joules)
+    single.close(), twin.close()
 
 
 def test_ground_contacts_are_traced_with_their_tick():
     # Arrange: a vehicle resting on the ground with its motors stopped
-    for in_c in (True, False):
-        stack = FlightStack(FlightStackConfig())
-        stack.closed_loop_in_c = in_c and stack.closed_loop_in_c
+    for backend in Backend:
+        stack = FlightStack(FlightStackConfig(backend=backend))
         stack.reset(np.zeros((1, 3)), np.zeros(1), np.random.default_rng(0))
         # Act
         stack.run(4)

@@ -1,9 +1,10 @@
 /* Per-substep arithmetic of the physics world for n identical quads (envs/world/world.py, rotors.py, wind.py;
  * world.py documents the effect models): motor lag, thrust, ground effect, the body wrench, drag, downwash,
  * Dryden wind, state packing.
- * Both backends use it: the analytic one through ctypes (kernel.py), pybullet through the C tick loop (loop/).
- * It is compiled once, into the loop's extension module _bullet_loop, which exports the FG_API functions below
- * and which kernel.py opens with ctypes (README.md, "C boundary").
+ * Both backends use it inside the C tick loop (loop/); MotorBank and WindField call it through ctypes (kernel.py).
+ * It is compiled once, with the analytic backend's rigid-body model (fg_rigid.h), into the loop's extension module
+ * _tick_loop, which exports the FG_API functions below and which kernel.py opens with ctypes (README.md, "C
+ * boundary").
  *
  * SI units; world ENU, body FLU; quaternions [x, y, z, w] body -> world. Arrays are row-major
  * float64, one row per vehicle: raw rows of FG_RAW_WIDTH and packed rows of FG_PACKED_WIDTH doubles
@@ -18,7 +19,7 @@
 #include "fg_boundary.h"
 
 /* The version of this interface (the structs below and the functions' meaning); kernel.py mirrors it. */
-#define FGW_ABI_VERSION 1u
+#define FGW_ABI_VERSION 2u
 
 /* What formation_gym/c_libraries.py checks at load (fg_boundary.h): the ABI version, the size of every struct
  * Python mirrors, and the row widths compiled in. */

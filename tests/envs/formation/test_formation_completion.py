@@ -27,11 +27,10 @@ def _trace(positions: np.ndarray) -> TickTrace:
     return trace
 
 
-def _fly_swap(in_c: bool) -> tuple[list[dict], formation_swap_v0.FormationSwapEnv, list[np.ndarray]]:
+def _fly_swap() -> tuple[list[dict], formation_swap_v0.FormationSwapEnv, list[np.ndarray]]:
     """Two UAVs 3 m apart swap, uav_1 passing 2 m above until over its goal; every step's infos and the env
     (for its trace), with each step's traced positions."""
     env = formation_swap_v0.parallel_env(num_agents=2, radius_m=1.5, action_type="position")
-    env.stack.closed_loop_in_c = in_c and env.stack.closed_loop_in_c
     _, infos = env.reset(seed=0)
     steps, positions = [infos], []
     while env.agents:
@@ -50,7 +49,7 @@ def _fly_swap(in_c: bool) -> tuple[list[dict], formation_swap_v0.FormationSwapEn
 
 def test_a_flown_swap_completes_at_the_first_tick_all_were_within_the_radius():
     # Act
-    steps, env, positions = _fly_swap(in_c=True)
+    steps, env, positions = _fly_swap()
     final, trace = steps[-1], env.stack.trace
     # Assert: the tick found from the traced positions, inside the final step
     assert final["uav_0"]["episode_outcome"] == "success"
@@ -71,14 +70,6 @@ def test_a_flown_swap_completes_at_the_first_tick_all_were_within_the_radius():
         assert drawn == pytest.approx(final[agent]["energy_wh"] * 3600.0, rel=1e-12)
     env.close()
 
-
-def test_the_python_tick_path_reports_what_the_c_tick_loop_reports():
-    fast, fast_env, _ = _fly_swap(in_c=True)
-    slow, slow_env, _ = _fly_swap(in_c=False)
-    assert fast_env.stack.closed_loop_in_c and not slow_env.stack.closed_loop_in_c
-    assert fast[-1]["uav_1"]["completion"] is not None
-    assert fast == slow
-    fast_env.close(), slow_env.close()
 
 
 def _sweep_final_step(positions: np.ndarray, left_s: float) -> tuple[SweepTask, TickTrace]:

@@ -138,13 +138,12 @@ def test_a_flown_hover_completes_one_hold_time_after_its_entry_tick_inside_the_f
     env.close()
 
 
-def _fly_thesis_obstacles(in_c: bool) -> tuple[list[dict], gym.Env]:
+def _fly_thesis_obstacles() -> tuple[list[dict], gym.Env]:
     """The chapter-7 scenario flown by the visibility-graph plan; every info, and the env (for its trace)."""
     problem = thesis_scenario(0.2)
     problem = dataclasses.replace(problem, vehicles=(dataclasses.replace(problem.vehicles[0], radius=0.45),))
     plan = make_planner("visibility_graph").plan(problem, seed=0)
     env = gym.make("formation_gym/Obstacles-v0", action_type="trajectory")
-    env.unwrapped.stack.closed_loop_in_c = in_c and env.unwrapped.stack.closed_loop_in_c
     policy = TrajectoryPolicy(plan.trajectories[0], env.unwrapped.codec, altitude_m=2.0)
     _, info = env.reset(seed=0)
     infos = [info]
@@ -157,7 +156,7 @@ def _fly_thesis_obstacles(in_c: bool) -> tuple[list[dict], gym.Env]:
 
 def test_the_chapter_7_flight_reports_the_tick_it_reached_the_goal_and_its_energy_per_step():
     # Act
-    infos, env = _fly_thesis_obstacles(in_c=True)
+    infos, env = _fly_thesis_obstacles()
     final = infos[-1]
     trace, task = env.unwrapped.stack.trace, env.unwrapped.task
     # Assert: completion at the first tick of the final step within the goal's radius (here the plan's slow
@@ -175,11 +174,3 @@ def test_the_chapter_7_flight_reports_the_tick_it_reached_the_goal_and_its_energ
     assert math.fsum(info["power_w"] * step_s for info in infos) != pytest.approx(final["energy_wh"] * 3600.0, rel=1e-6)
     env.close()
 
-
-def test_the_python_tick_path_reports_what_the_c_tick_loop_reports():
-    fast, fast_env = _fly_thesis_obstacles(in_c=True)
-    slow, slow_env = _fly_thesis_obstacles(in_c=False)
-    assert fast_env.unwrapped.stack.closed_loop_in_c and not slow_env.unwrapped.stack.closed_loop_in_c
-    assert fast[-1]["completion"] is not None
-    assert fast == slow
-    fast_env.close(), slow_env.close()

@@ -39,9 +39,10 @@ def test_a_closed_world_refuses_every_call(backend):
         "states": lambda: world.states,
         "min_separation_m": lambda: world.min_separation_m,
         "rotation_matrices": lambda: world.rotation_matrices,
+        "reset_vehicles()": lambda: world.reset_vehicles([0], START),
+        "fly()": lambda: world.fly(1),
+        "attach()": lambda: world.attach(None, None),
     }
-    if backend is Backend.PYBULLET:
-        calls |= {"fly()": lambda: world.fly(1), "attach()": lambda: world.attach(None, None)}
     for name, call in calls.items():
         with pytest.raises(EnvClosedError, match=re.escape(name)):
             call()

@@ -1,4 +1,4 @@
-"""The C tick loop (envs/world/loop) flies exactly what the Python path flies, in fewer calls."""
+"""The C tick loop (envs/world/loop): held commands, the closed loop and its hooks, contacts, pybullet's two APIs."""
 
 from __future__ import annotations
 
@@ -39,39 +39,39 @@ def _python_functions(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(bullet_c_api, "lookup", lambda: bullet_c_api.Lookup(None, "switched off by the test"))
 
 
-def _stack(in_c: bool) -> FlightStack:
-    stack = FlightStack(FlightStackConfig(num_vehicles=3, world=GUSTY))
-    stack.closed_loop_in_c = in_c and stack.closed_loop_in_c
+def _stack(backend: Backend = Backend.PYBULLET) -> FlightStack:
+    stack = FlightStack(FlightStackConfig(num_vehicles=3, world=GUSTY, backend=backend))
     stack.reset(STARTS, np.zeros(3), np.random.default_rng(5))
     targets = STARTS + np.array([1.0, -0.5, 0.5])
     stack.controller.command(Mode.POSITION_HOLD, arm=ArmRequest.ARM, position=targets, yaw=0.3)
     return stack
 
 
-def test_the_closed_loop_in_c_is_the_python_tick_loop_bit_for_bit():
-    # Arrange: firmware, world and energy meter, once through World.fly and once tick by tick in Python
-    fast, slow = _stack(True), _stack(False)
-    assert fast.closed_loop_in_c and not slow.closed_loop_in_c
+@pytest.mark.parametrize("backend", [Backend.PYBULLET, Backend.ANALYTIC])
+def test_the_closed_loop_flies_the_same_bits_in_runs_of_any_length(backend):
+    # Arrange: firmware, world and energy meter in the C loop, flown tick by tick and ten ticks at a time
+    single, grouped = _stack(backend), _stack(backend)
     # Act
     for _ in range(20):
-        fast.run(10)
-        slow.run(10)
-    # Assert: states, commands, energy and the least separation agree exactly
-    np.testing.assert_array_equal(fast.states.packed, slow.states.packed)
-    np.testing.assert_array_equal(fast.controller.rotor_speeds, slow.controller.rotor_speeds)
-    np.testing.assert_array_equal(fast.meter.energy_wh, slow.meter.energy_wh)
-    np.testing.assert_array_equal(fast.meter.soc, slow.meter.soc)
-    assert fast.meter.ticks == slow.meter.ticks == 200
-    assert fast.run_min_separation_m == slow.run_min_separation_m
-    assert 0.5 < fast.run_min_separation_m < 1.0
-    fast.close(), slow.close()
+        for _ in range(10):
+            single.run(1)
+        grouped.run(10)
+    # Assert: states, commands, energy agree exactly; the vehicles flew toward their targets
+    np.testing.assert_array_equal(single.states.packed, grouped.states.packed)
+    np.testing.assert_array_equal(single.controller.rotor_speeds, grouped.controller.rotor_speeds)
+    np.testing.assert_array_equal(single.meter.energy_wh, grouped.meter.energy_wh)
+    assert single.meter.ticks == grouped.meter.ticks == 200
+    assert 0.5 < grouped.run_min_separation_m < 1.0
+    targets = STARTS + np.array([1.0, -0.5, 0.5])
+    assert np.all(np.linalg.norm(grouped.states.position - targets, axis=1) < np.linalg.norm(STARTS - targets, axis=1) - 0.01)
+    single.close(), grouped.close()
 
 
 def test_the_closed_loop_flies_the_same_bits_through_pybullets_c_api_and_its_python_functions(monkeypatch):
     # Arrange
-    through_c = _stack(True)
+    through_c = _stack()
     _python_functions(monkeypatch)
-    through_python = _stack(True)
+    through_python = _stack()
     assert through_c.world.uses_pybullet_c_api and not through_python.world.uses_pybullet_c_api
     # Act
     for _ in range(20):
@@ -106,10 +106,11 @@ def test_bad_ticks_and_non_finite_commands_are_refused_before_anything_moves():
         np.testing.assert_array_equal(world.states.packed, before.packed)
 
 
-def test_fly_needs_the_pybullet_loop():
-    with World(backend=Backend.ANALYTIC) as world:
-        assert not world.can_fly
-        with pytest.raises(ConfigError):
+@pytest.mark.parametrize("backend", [Backend.PYBULLET, Backend.ANALYTIC])
+def test_fly_needs_a_controller(backend):
+    with World(backend=backend) as world:
+        world.reset()
+        with pytest.raises(ValueError, match="no controller"):
             world.fly(1)
 
 
