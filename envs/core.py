@@ -163,6 +163,7 @@ class CoreSetup:
             effects=default_effects if options.effects is None else options.effects, wind=options.wind,
             vehicle=options.vehicle, backend=backend, substeps=options.substeps, gains=task.gains,
             energy_model=options.energy_model, sensor_noise=options.sensor_noise, gui=render_mode == "human",
+            vehicle_contacts=copies == 1,
         )
         self.agent_hz = options.agent_hz
         self.ticks_per_step = ticks_per_agent_step(self.stack, options.agent_hz)

@@ -104,6 +104,50 @@ class TickTrace:
         return min(ticks) if ticks else None
 
 
+class TraceWindow:
+    """The trace of ``count`` vehicles from ``first`` on, numbered from 0 (an env's vehicles in a vector env's
+    stack): what :class:`TickTrace` offers a task, read through to the trace (no copy).
+
+    Args:
+        trace: The stack's trace.
+        first: The window's first vehicle in the trace.
+        count: Its vehicles.
+    """
+
+    def __init__(self, trace: TickTrace, first: int, count: int) -> None:
+        self.trace, self.first, self.num_vehicles = trace, first, count
+        self.dt = trace.dt
+
+    @property
+    def ticks(self) -> int:
+        return self.trace.ticks
+
+    @property
+    def rows(self) -> np.ndarray:
+        """(capacity, count, 24) the window's columns of :attr:`TickTrace.rows` (a view)."""
+        return self.trace.rows[:, self.first : self.first + self.num_vehicles]
+
+    def time_s(self, tick: int, end_s: float) -> float:
+        return self.trace.time_s(tick, end_s)
+
+    def row(self, tick: int, vehicle: int) -> list[float]:
+        return self.trace.row(tick, self.first + vehicle)
+
+    def states(self, tick: int, end_s: float) -> VehicleStates:
+        return VehicleStates.adopt(self.time_s(tick, end_s), self.rows[tick].copy())
+
+    def energy_wh(self, tick: int) -> list[float]:
+        window = self.trace.energy_j[tick, self.first : self.first + self.num_vehicles]
+        return [joules / SECONDS_PER_HOUR for joules in window.tolist()]
+
+    def completion(self, tick: int | None, end_s: float) -> tuple[float, list[float]]:
+        tick = self.ticks - 1 if tick is None else tick
+        return self.time_s(tick, end_s), self.energy_wh(tick)
+
+    def first_contact_tick(self, vehicle: int, kind: CollisionKind) -> int | None:
+        return self.trace.first_contact_tick(self.first + vehicle, kind)
+
+
 def first_tick(trace: TickTrace, holds: Callable[[int], bool], start: int = 0) -> int:
     """The first tick k >= ``start`` of the run at which ``holds(k)``; the run's last tick if none does.
 

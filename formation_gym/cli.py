@@ -22,6 +22,7 @@ BENCHES: dict[str, str] = {
     "planners": "formation_gym.apps.bench.planners:main",
     "multi": "formation_gym.apps.bench.multi:main",
     "tick": "formation_gym.apps.bench.tick:main",
+    "vector": "formation_gym.apps.bench.vector:main",
 }
 
 

@@ -7,6 +7,8 @@ Both are tables of strings, so registering imports nothing heavy (no pybullet).
   the env actually built (its time limit at its agent rate), so ``env.spec.max_episode_steps`` gives the
   horizon for any arguments (a mission, ``agent_hz``, ``time_limit_s``), and the wrapper truncates at the step
   the env itself truncates at. (A count fixed in the registry would cut a longer mission short.)
+  ``gym.make_vec(id, num_envs=M, vectorization_mode="vector_entry_point")`` gives the native vector env
+  (:mod:`formation_gym.envs.single.vector`): M envs stepped as one.
 * Formation ids: ``formation_gym.make_parallel("formation_gym/FormationSwap-v0", num_agents=4)``, or
   :func:`make_aec` for PettingZoo's AEC form. PettingZoo's module convention stays beside them
   (``formation_swap_v0.parallel_env()``); :data:`FORMATION_ENVS` names each id's module.
@@ -49,7 +51,7 @@ def register_envs() -> None:
     """Register every single-UAV id with Gymnasium once (safe to call again)."""
     for env_id, entry_point in SINGLE_UAV_TASKS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry_point)
+            gym.register(id=env_id, entry_point=entry_point, vector_entry_point=f"{entry_point}_vector")
 
 
 def formation_id(name: str) -> str:

@@ -1,0 +1,174 @@
+"""The env core for M envs at once: M copies of a task, their vehicles in one flight stack, stepped together.
+
+Env e owns vehicles ``e * n .. e * n + n - 1`` (n = the task's vehicles). The
+vehicles of different envs do not see each other: their contacts and wakes are
+switched off between groups, so each env flies as if alone in its world, bit
+for bit like the env made on its own with the same seed (tests). Each env has
+its own task object, clock, step count and episode generator, and resets on
+its own (:meth:`VectorCore.reset_env`: its vehicles, their firmware instances,
+their battery accounts), while one agent step of all M is one action write, one
+call into the C tick loop for every vehicle of every env, and one observation
+build.
+
+The termination policy is :class:`~formation_gym.envs.core.FlightCore`'s, per env.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+
+from formation_gym.envs.core import (
+    TERMINAL_PRECEDENCE,
+    TIME_LIMIT_SLACK_S,
+    CoreSetup,
+    FlightOptions,
+    StepResult,
+    horizon_steps,
+    vehicle_outcomes,
+)
+from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome
+from formation_gym.envs.task import Task
+from formation_gym.envs.tick_trace import TraceWindow
+from formation_gym.envs.world import AeroEffect, CollisionEvent, CollisionKind, VehicleStates
+from formation_gym.errors import ConfigError
+from formation_gym.firmware import ArmRequest
+
+
+class VectorCore(CoreSetup):
+    """M tasks flown side by side in one flight stack (module docstring).
+
+    Args:
+        tasks: The M tasks (alike: the same class and arguments; their vehicles and world are the first's).
+        options: How they are flown (the same for every env).
+        default_effects: The effects when ``options.effects`` is None.
+
+    Raises:
+        ConfigError: An option out of its range, no tasks, tasks of different sizes, or wind (each env would
+            need its own wind field; vector envs fly without wind for now).
+    """
+
+    def __init__(self, tasks: Sequence[Task], options: FlightOptions, default_effects: Iterable[str | AeroEffect]) -> None:
+        if not tasks:
+            raise ConfigError("num_envs", 0, "a vector env needs at least one env")
+        per_env = tasks[0].num_agents
+        if any(task.num_agents != per_env for task in tasks):
+            raise ConfigError("tasks", [task.num_agents for task in tasks], "every env must fly the same number of vehicles")
+        super().__init__(tasks[0], options, default_effects, copies=len(tasks))
+        if AeroEffect.WIND in self.stack.world.spec.effects:
+            raise ConfigError("effects", sorted(effect.value for effect in self.stack.world.spec.effects),
+                              "vector envs fly without wind (one wind field would be shared by every env)")
+        self.tasks = list(tasks)
+        self.num_envs = len(tasks)
+        self.per_env = per_env
+        self.horizon_steps = horizon_steps(self.ticks_per_step * self.stack.dt, self.time_limit_s)
+        self.time_s = [0.0] * self.num_envs
+        """Seconds since each env's last reset."""
+        self._arm_pending = [True] * self.num_envs
+        self._arena_low: list[list[float]] = [[] for _ in tasks]
+        self._arena_high: list[list[float]] = [[] for _ in tasks]
+        self._windows = [TraceWindow(self.stack.trace, e * per_env, per_env) for e in range(self.num_envs)]
+
+    def vehicles_of(self, env: int) -> range:
+        """The vehicle indices of env ``env``."""
+        return range(env * self.per_env, (env + 1) * self.per_env)
+
+    def reset_env(self, env: int, rng: np.random.Generator) -> None:
+        """A new episode of env ``env`` (its task's start, drawn from ``rng``; its vehicles' firmware at power-on,
+        armed by their next action); the other envs fly on untouched."""
+        self.require_open("reset()")
+        task = self.tasks[env]
+        start = task.reset(rng)
+        arena = task.arena()
+        self._arena_low[env] = [float(value) - ARENA_MARGIN_M for value in arena.lower]
+        self._arena_high[env] = [float(value) + ARENA_MARGIN_M for value in arena.upper]
+        self.stack.reset_vehicles(list(self.vehicles_of(env)), start.positions, start.yaws, rng)
+        self._arm_pending[env] = True
+        self.time_s[env] = 0.0
+
+    def states_of(self, env: int) -> VehicleStates:
+        """Env ``env``'s vehicles' true states (a view; vehicle 0 is the env's first)."""
+        first = env * self.per_env
+        return VehicleStates.adopt(self.stack.states.time, self.stack.states.packed[first : first + self.per_env])
+
+    def send(self, actions: Any, active: Sequence[bool]) -> None:
+        """Check the (M n, k) actions and write one packet per vehicle of each ``active`` env whose uplink is up
+        (the first delivered action after a reset arms); the vehicles of other envs receive nothing.
+
+        Raises:
+            ConfigError: A misshapen or out-of-range action.
+            NonFiniteInputError: A NaN or infinite component.
+        """
+        live = np.zeros(self.num_vehicles, dtype=bool)
+        arming = np.zeros(self.num_vehicles, dtype=bool)
+        for env, task in enumerate(self.tasks):
+            if not active[env]:
+                continue
+            window = slice(env * self.per_env, (env + 1) * self.per_env)
+            live[window] = ~task.links_lost(self.time_s[env])
+            arming[window] = self._arm_pending[env]
+        if arming.any():
+            self.codec.command(actions, ArmRequest.ARM, live & arming)
+        self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
+        for env in range(self.num_envs):
+            if active[env] and live[env * self.per_env : (env + 1) * self.per_env].any():
+                self._arm_pending[env] = False
+
+    def advance(self, active: Sequence[bool]) -> list[StepResult | None]:
+        """Fly one agent step of controller ticks for every vehicle (one C call); each ``active`` env's verdict
+        and outcomes (None for the others, whose vehicles flew on and are reset by their caller)."""
+        stack = self.stack
+        collisions = stack.run(self.ticks_per_step)
+        step_s = self.ticks_per_step * stack.dt
+        status = stack.status.tolist()
+        depleted = stack.meter.depleted.tolist()
+        rows = stack.states.rows
+        by_env: list[list[CollisionEvent]] = [[] for _ in range(self.num_envs)]
+        for event in collisions:
+            by_env[event.vehicle // self.per_env].append(event)
+        results: list[StepResult | None] = []
+        for env, task in enumerate(self.tasks):
+            if not active[env]:
+                results.append(None)
+                continue
+            self.time_s[env] += step_s
+            first = env * self.per_env
+            states = self.states_of(env)
+            events = tuple(_local(event, first) for event in by_env[env])
+            verdict = task.evaluate(self.time_s[env], states, events, self._windows[env])
+            own_status = status[first : first + self.per_env]
+            by_vehicle = None
+            if events:
+                by_vehicle = [[] for _ in range(self.per_env)]
+                for event in events:
+                    by_vehicle[event.vehicle].append(event)
+            outcomes = vehicle_outcomes(
+                rows[first : first + self.per_env], by_vehicle, own_status, depleted[first : first + self.per_env],
+                self._arena_low[env], self._arena_high[env],
+            )
+            outcome = None
+            if outcomes.count(None) != len(outcomes):
+                outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)
+            if outcome is None and verdict.success:
+                outcome = Outcome.SUCCESS
+            terminated = outcome is not None
+            truncated = not terminated and self.time_s[env] >= self.time_limit_s - TIME_LIMIT_SLACK_S
+            if truncated:
+                outcome = Outcome.TIME_LIMIT
+            results.append(StepResult(states, events, by_vehicle, verdict, outcomes, outcome, terminated, truncated, own_status))
+        return results
+
+    def completion(self, env: int, result: StepResult) -> tuple[float, list[float]] | None:
+        """On env ``env``'s successful step, its time (s since reset) and each of its vehicles' energy (Wh) at
+        the completion tick."""
+        if result.outcome is not Outcome.SUCCESS:
+            return None
+        return self._windows[env].completion(result.verdict.completion_tick, self.time_s[env])
+
+
+def _local(event: CollisionEvent, first: int) -> CollisionEvent:
+    """``event`` with its vehicle (and another vehicle it touched) numbered within its env."""
+    other = event.other_index - first if event.kind is CollisionKind.VEHICLE else event.other_index
+    return CollisionEvent(event.vehicle - first, event.kind, other, event.impact_speed)

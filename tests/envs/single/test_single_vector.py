@@ -1,0 +1,122 @@
+"""Native vector envs (envs/single/vector.py): each env of a vector env flies bit for bit as the single env with
+the same seed, through autoresets, in both autoreset modes; the Gymnasium layout; the SB3 adapter."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+import formation_gym  # noqa: F401  (registers the ids)
+from formation_gym.errors import ConfigError, NonFiniteInputError
+
+#: Short episodes, so that autoresets happen within the test.
+SHORT = {"time_limit_s": 0.6}
+NUMBERS = ("time_s", "power_w", "mean_power_w", "energy_wh", "soc", "progress", "tracking_error_m", "firmware_status")
+
+
+def _actions(rng: np.random.Generator, count: int, size: int) -> np.ndarray:
+    return (0.4 * rng.uniform(-1.0, 1.0, (count, size))).astype(np.float32)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+@pytest.mark.parametrize(("env_id", "kwargs"), [
+    ("formation_gym/Hover-v0", {}),
+    ("formation_gym/Hover-v0", {"action_type": "position", "backend": "analytic"}),
+    ("formation_gym/Track-v0", {"reference": "spiral"}),
+    ("formation_gym/Waypoints-v0", {"action_type": "trajectory"}),
+    ("formation_gym/Obstacles-v0", {"field": "thesis_jitter"}),
+])
+def test_each_env_flies_as_the_single_env_with_its_seed(env_id, kwargs, mode):
+    count, seed, steps = 3, 11, 40
+    vector = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point",
+                          autoreset_mode=mode, **SHORT, **kwargs)
+    singles = [gym.make(env_id, **SHORT, **kwargs) for _ in range(count)]
+    try:
+        assert isinstance(vector.unwrapped, VectorEnv)
+        observations, infos = vector.reset(seed=seed)
+        expected = [single.reset(seed=seed + index)[0] for index, single in enumerate(singles)]
+        np.testing.assert_array_equal(observations, np.stack(expected))
+        rng = np.random.default_rng(3)
+        pending = [False] * count
+        ends = 0
+        for _ in range(steps):
+            actions = _actions(rng, count, vector.single_action_space.shape[0])
+            observations, rewards, terminations, truncations, infos = vector.step(actions)
+            for index, single in enumerate(singles):
+                if pending[index]:  # NEXT_STEP: this step is the env's reset
+                    observation, _ = single.reset()
+                    np.testing.assert_array_equal(observations[index], observation)
+                    assert rewards[index] == 0.0 and not terminations[index] and not truncations[index]
+                    pending[index] = False
+                    continue
+                observation, reward, terminated, truncated, info = single.step(actions[index])
+                assert (rewards[index], terminations[index], truncations[index]) == (reward, terminated, truncated)
+                for key in NUMBERS:
+                    assert infos[key][index] == info[key], key
+                assert infos["outcome"][index] == info["outcome"] and infos["collisions"][index] == info["collisions"]
+                if terminated or truncated:
+                    ends += 1
+                    if mode is AutoresetMode.NEXT_STEP:
+                        np.testing.assert_array_equal(observations[index], observation)
+                        pending[index] = True
+                    else:
+                        np.testing.assert_array_equal(infos["final_obs"][index], observation)
+                        np.testing.assert_array_equal(observations[index], single.reset()[0])
+                else:
+                    np.testing.assert_array_equal(observations[index], observation)
+        assert ends >= count  # every env went through at least one autoreset
+    finally:
+        vector.close()
+        for single in singles:
+            single.close()
+
+
+def test_the_vector_env_has_the_gymnasium_layout_and_checks_its_arguments():
+    vector = gym.make_vec("formation_gym/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    try:
+        assert vector.observation_space.shape == (4, 32) and vector.action_space.shape == (4, 4)
+        assert vector.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+        observations, infos = vector.reset(seed=[1, 2, 3, 4])
+        assert observations.shape == (4, 32) and observations.dtype == np.float32
+        assert infos["energy_wh"].shape == (4,) and infos["_energy_wh"].all()
+        with pytest.raises(NonFiniteInputError, match="action"):
+            vector.step(np.full((4, 4), np.nan, dtype=np.float32))
+        with pytest.raises(ConfigError, match="action"):
+            vector.step(np.zeros((3, 4), dtype=np.float32))
+        with pytest.raises(ConfigError, match="seed"):
+            vector.reset(seed=[1, 2])
+    finally:
+        vector.close()
+    for bad in ({"num_envs": 0}, {"num_envs": 2, "effects": "all"}, {"num_envs": 2, "render_mode": "rgb_array"}):
+        with pytest.raises(ConfigError):
+            gym.make_vec("formation_gym/Hover-v0", vectorization_mode="vector_entry_point", **bad)
+
+
+def test_sb3_trains_on_the_native_vector_env_through_the_adapter():
+    from stable_baselines3 import PPO
+
+    from formation_gym.baselines.rl.vector_adapter import SB3VectorEnv
+
+    vector = gym.make_vec("formation_gym/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point",
+                          autoreset_mode=AutoresetMode.SAME_STEP, time_limit_s=0.4)
+    venv = SB3VectorEnv(vector)
+    try:
+        venv.seed(0)
+        observations = venv.reset()
+        assert observations.shape == (4, 32)
+        ended = False
+        for _ in range(12):
+            venv.step_async(np.zeros((4, 4), dtype=np.float32))
+            observations, rewards, dones, infos = venv.step_wait()
+            if dones.any():
+                index = int(np.flatnonzero(dones)[0])
+                assert infos[index]["TimeLimit.truncated"] and infos[index]["terminal_observation"].shape == (32,)
+                ended = True
+        assert ended
+        model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, n_epochs=1, seed=0, device="cpu")
+        model.learn(64)
+        assert model.num_timesteps >= 64
+    finally:
+        venv.close()
