@@ -29,7 +29,7 @@ from formation_gym.envs.core import (
     horizon_steps,
     vehicle_outcomes,
 )
-from formation_gym.envs.outcome import ARENA_MARGIN_M, Outcome
+from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome
 from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TraceWindow
 from formation_gym.envs.world import AeroEffect, CollisionEvent, CollisionKind, VehicleStates
@@ -69,7 +69,11 @@ class VectorCore(CoreSetup):
         self._arm_pending = [True] * self.num_envs
         self._arena_low: list[list[float]] = [[] for _ in tasks]
         self._arena_high: list[list[float]] = [[] for _ in tasks]
+        self._low = np.full((self.num_vehicles, 3), -np.inf)  # the same bounds per vehicle, for the numpy check
+        self._high = np.full((self.num_vehicles, 3), np.inf)
         self._windows = [TraceWindow(self.stack.trace, e * per_env, per_env) for e in range(self.num_envs)]
+        self._lossy = type(tasks[0]).links_lost is not Task.links_lost
+        """The task kind can lose radio links (else every env's links are up, unasked)."""
 
     def vehicles_of(self, env: int) -> range:
         """The vehicle indices of env ``env``."""
@@ -84,6 +88,8 @@ class VectorCore(CoreSetup):
         arena = task.arena()
         self._arena_low[env] = [float(value) - ARENA_MARGIN_M for value in arena.lower]
         self._arena_high[env] = [float(value) + ARENA_MARGIN_M for value in arena.upper]
+        window = slice(env * self.per_env, (env + 1) * self.per_env)
+        self._low[window], self._high[window] = self._arena_low[env], self._arena_high[env]
         self.stack.reset_vehicles(list(self.vehicles_of(env)), start.positions, start.yaws, rng)
         self._arm_pending[env] = True
         self.time_s[env] = 0.0
@@ -101,20 +107,20 @@ class VectorCore(CoreSetup):
             ConfigError: A misshapen or out-of-range action.
             NonFiniteInputError: A NaN or infinite component.
         """
-        live = np.zeros(self.num_vehicles, dtype=bool)
-        arming = np.zeros(self.num_vehicles, dtype=bool)
-        for env, task in enumerate(self.tasks):
-            if not active[env]:
-                continue
-            window = slice(env * self.per_env, (env + 1) * self.per_env)
-            live[window] = ~task.links_lost(self.time_s[env])
-            arming[window] = self._arm_pending[env]
-        if arming.any():
+        per_env = self.per_env
+        live = np.repeat(np.asarray(active, dtype=bool), per_env)
+        if self._lossy:  # tasks whose links can drop: ask each active env
+            for env, task in enumerate(self.tasks):
+                if active[env]:
+                    live[env * per_env : (env + 1) * per_env] = ~task.links_lost(self.time_s[env])
+        arming = np.repeat(np.asarray(self._arm_pending, dtype=bool), per_env)
+        if any(self._arm_pending):
             self.codec.command(actions, ArmRequest.ARM, live & arming)
-        self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
-        for env in range(self.num_envs):
-            if active[env] and live[env * self.per_env : (env + 1) * self.per_env].any():
-                self._arm_pending[env] = False
+            self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
+        else:
+            self.codec.command(actions, ArmRequest.KEEP, live)
+        delivered = live.reshape(self.num_envs, per_env).any(axis=1).tolist()
+        self._arm_pending = [pending and not sent for pending, sent in zip(self._arm_pending, delivered)]
 
     def advance(self, active: Sequence[bool]) -> list[StepResult | None]:
         """Fly one agent step of controller ticks for every vehicle (one C call); each ``active`` env's verdict
@@ -122,9 +128,13 @@ class VectorCore(CoreSetup):
         stack = self.stack
         collisions = stack.run(self.ticks_per_step)
         step_s = self.ticks_per_step * stack.dt
-        status = stack.status.tolist()
-        depleted = stack.meter.depleted.tolist()
-        rows = stack.states.rows
+        status_words = stack.status
+        status = status_words.tolist()
+        depleted = stack.meter.depleted
+        inside = ((stack.states.packed[:, 0:3] >= self._low) & (stack.states.packed[:, 0:3] <= self._high)).all(axis=1)
+        flagged = (~inside | ((status_words & CRASHED_BIT) != 0) | depleted).reshape(self.num_envs, self.per_env).any(axis=1)
+        flagged_envs = flagged.tolist()
+        depleted_list = depleted.tolist()
         by_env: list[list[CollisionEvent]] = [[] for _ in range(self.num_envs)]
         for event in collisions:
             by_env[event.vehicle // self.per_env].append(event)
@@ -144,10 +154,13 @@ class VectorCore(CoreSetup):
                 by_vehicle = [[] for _ in range(self.per_env)]
                 for event in events:
                     by_vehicle[event.vehicle].append(event)
-            outcomes = vehicle_outcomes(
-                rows[first : first + self.per_env], by_vehicle, own_status, depleted[first : first + self.per_env],
-                self._arena_low[env], self._arena_high[env],
-            )
+            if events or flagged_envs[env]:
+                outcomes = vehicle_outcomes(
+                    states.rows, by_vehicle, own_status, depleted_list[first : first + self.per_env],
+                    self._arena_low[env], self._arena_high[env],
+                )
+            else:  # nothing happened to this env's vehicles: what vehicle_outcomes gives, without its work
+                outcomes = [None] * self.per_env
             outcome = None
             if outcomes.count(None) != len(outcomes):
                 outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)

@@ -11,8 +11,11 @@ Fields (YAML keys)::
     total_timesteps: 200000             # env steps (formations: agent steps, N per env step)
     seed: 0
     n_envs: 1                           # copies of a single-UAV env in one VecEnv
-    vec_env: dummy                      # dummy: the copies step in this process; subproc: one worker process each
+    vec_env: dummy                      # dummy: the copies step in this process; subproc: one worker process each;
+                                        # native: the id's vector env, all copies in one flight stack
     eval: {every_steps: 20000, episodes: 20, success_threshold: 0.8}
+                                        # and env_kwargs: the evaluation env's keywords that differ from
+                                        # training's, e.g. {backend: pybullet}
 """
 
 from __future__ import annotations
@@ -36,10 +39,12 @@ class Algorithm(enum.Enum):
 
 
 class VecEnvKind(enum.Enum):
-    """Where the ``n_envs`` copies of a single-UAV env step: SB3's DummyVecEnv or SubprocVecEnv."""
+    """How the ``n_envs`` copies of a single-UAV env step: SB3's DummyVecEnv or SubprocVecEnv, or the id's native
+    vector env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``: all copies in one flight stack)."""
 
     DUMMY = "dummy"
     SUBPROC = "subproc"
+    NATIVE = "native"
 
 
 def is_formation_env(env_id: str) -> bool:
@@ -57,12 +62,15 @@ class EvalSettings:
         success_threshold: The run counts as solved at the first evaluation whose success
             rate reaches this (training stops there when ``stop_when_solved``).
         stop_when_solved: Stop training once solved.
+        env_kwargs: Keywords of the evaluation env that differ from training's (e.g. ``{backend: pybullet}``
+            for a policy trained on the analytic backend); the spaces must stay the same.
     """
 
     every_steps: int = 20_000
     episodes: int = 20
     success_threshold: float = 0.8
     stop_when_solved: bool = True
+    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -142,6 +150,8 @@ def config_from_dict(data: dict[str, Any], *, source: str, default_name: str) ->
     for key in ("every_steps", "episodes"):
         if key in eval_data:
             _positive_int(f"eval.{key}", eval_data[key], source)
+    if not isinstance(eval_data.get("env_kwargs", {}), dict):
+        raise ConfigError("eval.env_kwargs", eval_data["env_kwargs"], "must be a mapping", source)
     threshold = eval_data.get("success_threshold", 0.8)
     if isinstance(threshold, bool) or not isinstance(threshold, (int, float)) or not 0.0 < threshold <= 1.0:
         raise ConfigError("eval.success_threshold", threshold, "must be a number in (0, 1]", source)

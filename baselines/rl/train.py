@@ -1,7 +1,9 @@
 """``formation-gym train CONFIG``: train a stable-baselines3 agent from a YAML config, evaluate, checkpoint.
 
 Single-UAV tasks: PPO or SAC on ``n_envs`` Monitor-wrapped copies of the env
-(DummyVecEnv, or SubprocVecEnv with ``vec_env: subproc``). Formations:
+(DummyVecEnv, or SubprocVecEnv with ``vec_env: subproc``), or on the id's native
+vector env (``vec_env: native``: every copy in one flight stack, through
+:class:`~formation_gym.baselines.rl.vector_adapter.SB3VectorEnv`). Formations:
 parameter-shared PPO, each agent of one ParallelEnv a sub-env
 (:class:`~formation_gym.baselines.rl.parallel_vec_env.ParallelVecEnv`).
 Torch runs :data:`TORCH_THREADS` thread(s) in this process and in every worker.
@@ -42,14 +44,15 @@ from stable_baselines3.common.logger import Logger
 from stable_baselines3.common.logger import configure as configure_sb3_logger
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import safe_mean
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecMonitor
 from tqdm import tqdm
 
 from formation_gym.baselines.rl.checkpoint import SB3Policy, save_checkpoint
 from formation_gym.baselines.rl.config import TrainConfig, VecEnvKind, load_config
-from formation_gym.baselines.rl.env_factory import make_env
+from formation_gym.baselines.rl.env_factory import make_env, make_vector_env
 from formation_gym.baselines.rl.parallel_vec_env import ParallelVecEnv
 from formation_gym.baselines.rl.policy_record import policy_class, sb3_policy_kwargs
+from formation_gym.baselines.rl.vector_adapter import SB3VectorEnv
 from formation_gym.errors import MissingDependencyError
 
 #: Torch threads, in the train process and in each SubprocVecEnv worker: the MLPs are small, and torch's default
@@ -96,8 +99,11 @@ def make_vec_env(config: TrainConfig) -> VecEnv:
     """The training VecEnv (module docstring)."""
     if config.is_formation:
         return ParallelVecEnv(make_env(config), seed=config.seed)
-    factories = [MonitoredEnv(config)] * config.n_envs
-    vec = SubprocVecEnv(factories) if config.vec_env is VecEnvKind.SUBPROC else DummyVecEnv(factories)
+    if config.vec_env is VecEnvKind.NATIVE:
+        vec: VecEnv = VecMonitor(SB3VectorEnv(make_vector_env(config)))
+    else:
+        factories = [MonitoredEnv(config)] * config.n_envs
+        vec = SubprocVecEnv(factories) if config.vec_env is VecEnvKind.SUBPROC else DummyVecEnv(factories)
     vec.seed(config.seed)
     return vec
 
@@ -144,7 +150,7 @@ class EvalCheckpoint(BaseCallback):
     def __init__(self, config: TrainConfig, out: Path) -> None:
         super().__init__()
         self.config, self.out = config, out
-        self.env = make_env(config)
+        self.env = make_env(config, config.eval.env_kwargs)
         self.best = -1.0
         self.best_at: int | None = None
         self.solved_at: int | None = None

@@ -136,3 +136,20 @@ def test_bad_checkpoint_specs_are_config_errors(tmp_path):
     with pytest.raises(ConfigError) as error:
         load_policy(f"sb3:PPO:{tmp_path / 'missing.zip'}")
     assert error.value.field == "policy.path"
+
+
+def test_ppo_trains_on_the_native_vector_env_and_evaluates_on_another_backend(tmp_path):
+    config = write_config(
+        tmp_path / "ppo_native.yaml", env_id="formation_gym/Hover-v0",
+        env_kwargs={"action_type": "position", "backend": "analytic", "time_limit_s": 0.4}, algo="PPO",
+        hyperparameters={"n_steps": 16, "batch_size": 64, "n_epochs": 1}, total_timesteps=256, seed=0, n_envs=8,
+        vec_env="native", eval={"every_steps": 256, "episodes": 1, "env_kwargs": {"backend": "pybullet"}},
+    )
+    out = tmp_path / "run"
+    assert cli_main(["train", str(config), "--out", str(out)]) in (0, 1)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] == 256
+    evaluation = json.loads((out / "eval.jsonl").read_text().splitlines()[0])
+    assert evaluation["mean_time_s"] == pytest.approx(0.4)  # the evaluation env flew the training env's time limit
+    spec, _ = load_policy(f"sb3:PPO:{out / 'final.zip'}")
+    assert spec.action_type == "position"

@@ -37,8 +37,8 @@ def _single_steps(env: gym.Env, count: int) -> None:
 
 
 def _vector_steps(env: gym.vector.VectorEnv, calls: int) -> None:
+    """``calls`` steps of every env (reset once, before the timing: each env autoresets at its horizon)."""
     actions = np.repeat(CLIMB_ACTION[None, :], env.num_envs, axis=0)
-    env.reset(seed=0)
     for _ in range(calls):
         env.step(actions)
 
@@ -55,7 +55,8 @@ def main(args: argparse.Namespace) -> int:
     try:
         cases = {"single_pybullet": (functools.partial(_single_steps, single, steps), steps)}
         for (backend, count), env in vectors.items():
-            calls = max(2, steps // count * 4) if count > 1 else steps
+            env.reset(seed=0)
+            calls = max(10, 4 * steps // count)
             cases[f"vector_{backend}_{count}"] = (functools.partial(_vector_steps, env, calls), calls * count)
         rates = interleaved_rates(cases, repeats=args.repeats)
     finally:
