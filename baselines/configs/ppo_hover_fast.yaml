@@ -1,4 +1,4 @@
-# PPO on Hover-v0 in seconds: the policy trains on 64 envs of the native vector env on the analytic backend
+# PPO on Hover-v0, fast: the policy trains on 64 envs of the native vector env on the analytic backend
 # (the C rigid-body model, every vehicle of every env in one flight stack, in the default world: body drag,
 # rotor drag, ground effect), and is evaluated as ppo_hover.yaml is, on the pybullet backend in the default
 # world with seeded Dryden turbulence (0.5 m/s horizontal), 20 episodes, success threshold 0.9: the policy
