@@ -57,13 +57,13 @@ def record_yaml(record: PolicyRecord) -> str:
     return yaml.safe_dump({RECORD_KEY: record.to_dict()}, sort_keys=False, default_flow_style=None)
 
 
-def save_checkpoint(model: Any, path: Path, config: TrainConfig, extra: dict[str, Any] | None = None) -> Path:
+def save_checkpoint(model: Any, path: str | Path, config: TrainConfig, extra: dict[str, Any] | None = None) -> Path:
     """Save ``model`` to ``path`` (``.zip``) and its sidecar (config, ``extra``, policy record); returns the zip path.
 
     Raises:
         CheckpointError: A policy the safe loader could not rebuild (see ``PolicyRecord.from_policy``).
     """
-    path = path.with_suffix(".zip")
+    path = Path(path).with_suffix(".zip")
     record = PolicyRecord.from_policy(model.policy)
     path.parent.mkdir(parents=True, exist_ok=True)
     model.save(path)
