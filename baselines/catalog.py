@@ -72,7 +72,8 @@ POLYNOMIAL = Family(ProblemShape.SECTIONS, ROUTES, {"max_acceleration": 1.0})
 NAIVE = Family(ProblemShape.SECTIONS, (*ROUTES, OBSTACLES, *FORMATIONS), {"max_acceleration": 1.0}, {"accept_unverified": True})
 PATH_2D = Family(ProblemShape.PLANAR, (OBSTACLES,), THESIS_LIMITS)
 SAMPLING = Family(ProblemShape.PLANAR, (OBSTACLES,), THESIS_LIMITS)
-#: OPT* stops SCIP after 60 s and flies the incumbent (FEASIBLE, with its gap): the 2-UAV pillar swap needs it.
+#: OPT* (its branch-and-bound over Clarabel QPs by default) stops after 60 s and flies the incumbent (FEASIBLE, with
+#: its gap), if it ever needs that long.
 OPTIMAL = Family(ProblemShape.PLANAR, (OBSTACLES, *FORMATIONS), {**THESIS_LIMITS, "dt": 0.5}, {"time_limit_s": 60.0})
 TUBE = Family(ProblemShape.PLANAR, (OBSTACLES, *FORMATIONS), {**THESIS_LIMITS, "dt": 0.2})
 

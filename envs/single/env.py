@@ -118,9 +118,8 @@ class SingleUAVEnv(ConstructorArguments, gym.Env):
         verdict = result.verdict
         self._target = self.task.target(core.time_s, result.states)
         info = self._info(result, verdict.progress, verdict.tracking_error_m, verdict.success, result.outcome, result.status[0])
-        completion = core.completion(result)
-        if completion is not None:
-            time_s, energy_wh = completion
+        if result.outcome is Outcome.SUCCESS:
+            time_s, energy_wh = core.completion(result)
             info["completion"] = {"time_s": time_s, "energy_wh": energy_wh[0]}
         if self.render_mode == "human":
             self.render()
