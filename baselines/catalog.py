@@ -101,6 +101,7 @@ PLANNER_BASELINES: dict[str, tuple[Family, str]] = {
     "irrtoptacc": (TUBE, "IRRTOPTACC: convex minimum-acceleration QP in an Informed-RRT* tube (thesis ch. 7)"),
     "irrtoptdacc": (TUBE, "IRRTOPTDACC: as IRRTOPTACC, minimum jerk"),
     "irrtoptddacc": (TUBE, "IRRTOPTDACC: as IRRTOPTACC, minimum snap"),
+    "scp": (TUBE, "SCP: sequential convex programming of the whole formation on Clarabel (planners/README.md)"),
 }
 
 

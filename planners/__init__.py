@@ -20,7 +20,7 @@ from formation_gym.planners.trajectory import (
 from formation_gym.planners.verify import VerificationReport, verified, verify_plan
 
 #: Modules whose import registers planners with :func:`register`.
-PLANNER_MODULES: tuple[str, ...] = ("min_derivative_planner", "path_planner", "optimal.opt", "optimal.irrt", "optimal.irrtopt")
+PLANNER_MODULES: tuple[str, ...] = ("min_derivative_planner", "path_planner", "optimal.opt", "optimal.irrt", "optimal.irrtopt", "scp.planner")
 
 for _module in PLANNER_MODULES:
     importlib.import_module(f"formation_gym.planners.{_module}")

@@ -54,9 +54,12 @@ def resample(points: np.ndarray, steps: int, hold: int = 0) -> np.ndarray:
     return np.column_stack([np.interp(targets, cumulative, points[:, k]) for k in range(points.shape[1])])
 
 
-def between_samples_allowance(max_acceleration: float, dt: float) -> float:
-    """Largest distance (m) of the flown arc from the chord of one step: r̈_max δt² / 8."""
-    return max_acceleration * dt * dt / 8.0
+def between_samples_allowance(max_acceleration: float | np.ndarray, dt: float) -> float | np.ndarray:
+    """Largest distance (m) of the flown arc from the chord of one step (the input held over it): r̈_max δt² / 8,
+    elementwise for an array of accelerations, m/s²."""
+    if isinstance(max_acceleration, (int, float)):
+        return max_acceleration * dt * dt / 8.0
+    return np.asarray(max_acceleration) * dt * dt / 8.0
 
 
 def arena_bounds(

@@ -146,4 +146,5 @@ def main(args: argparse.Namespace) -> int:
     for cases in CASES:
         emit(cases(args.repeats, args.quick))
     emit(importlib.import_module("formation_gym.apps.bench.planners_optimal").records(args))  # the OPT*, IRRT* and IRRTOPT* cases
+    emit(importlib.import_module("formation_gym.apps.bench.planners_scp").records(args))  # the SCP formation cases
     return 0
