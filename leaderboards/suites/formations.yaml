@@ -7,8 +7,10 @@ description: >-
   Starts are jittered by up to 0.25 m in x and y, drawn from the episode seed, so seeds differ (held-out seeds
   are meaningful). straight_line is the naive baseline: it flies through the other vehicles and the pillar.
   IRRTOPT* (Informed RRT* tube + convex QP, joint planning) at its default dt 0.2 s and horizon, and with a
-  20 s horizon (the reference). The polynomials do not pose formations (their crossing plans fail
-  verification) and OPT* runs into its 60 s SCIP cap on the 4-UAV and pillar cases, so neither is flown.
+  20 s horizon (the reference); OPT* (OPTACC at dt 0.5 s, proven optimal by its branch-and-bound on every case);
+  the sequential convex programming planner (scp, one joint plan of the team, a local optimum). The polynomials
+  do not pose formations (their crossing plans fail verification), so they are not flown; the 8- and 16-UAV
+  versions are the formations_large suite.
 task: {formation: formation_swap_v0}
 env_kwargs: {action_type: trajectory, start_jitter_m: 0.25}
 vehicle: thesis_f450
@@ -27,3 +29,5 @@ entries:
   - irrtoptdacc
   - irrtoptddacc
   - irrtoptacc?horizon_s=20
+  - optacc
+  - scp
