@@ -277,17 +277,8 @@ class FlightCore(CoreSetup):
             for event in collisions:
                 by_vehicle[event.vehicle].append(event)
         outcomes = vehicle_outcomes(states.rows, by_vehicle, status, self.stack.meter.depleted.tolist(), self._arena_low, self._arena_high)
-        outcome = None
-        if outcomes.count(None) != len(outcomes):
-            outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)
-        if outcome is None and verdict.success:
-            outcome = Outcome.SUCCESS
-        terminated = outcome is not None
-        truncated = not terminated and (
-            self.time_s >= self.time_limit_s - TIME_LIMIT_SLACK_S or (self.max_steps is not None and self.steps >= self.max_steps)
-        )
-        if truncated:
-            outcome = Outcome.TIME_LIMIT
+        out_of_steps = self.max_steps is not None and self.steps >= self.max_steps
+        outcome, terminated, truncated = episode_outcome(outcomes, verdict.success, self.time_s, self.time_limit_s, out_of_steps)
         self.running = not (terminated or truncated)
         return StepResult(states, collisions, by_vehicle, verdict, outcomes, outcome, terminated, truncated, status)
 
@@ -310,6 +301,24 @@ def horizon_steps(step_s: float, time_limit_s: float) -> int:
         time_s += step_s
         steps += 1
     return steps
+
+
+def episode_outcome(
+    outcomes: list[Outcome | None], success: bool, time_s: float, time_limit_s: float, out_of_steps: bool = False
+) -> tuple[Outcome | None, bool, bool]:
+    """The episode's (outcome, terminated, truncated) after a step at ``time_s`` s (module docstring's policy):
+    the first of :data:`TERMINAL_PRECEDENCE` among the vehicles' own ``outcomes``, else success, else the time
+    limit (or the step limit, ``out_of_steps``)."""
+    outcome = None
+    if outcomes.count(None) != len(outcomes):
+        outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)
+    if outcome is None and success:
+        outcome = Outcome.SUCCESS
+    terminated = outcome is not None
+    truncated = not terminated and (time_s >= time_limit_s - TIME_LIMIT_SLACK_S or out_of_steps)
+    if truncated:
+        outcome = Outcome.TIME_LIMIT
+    return outcome, terminated, truncated
 
 
 def vehicle_outcomes(

@@ -20,15 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from formation_gym.envs.core import (
-    TERMINAL_PRECEDENCE,
-    TIME_LIMIT_SLACK_S,
-    CoreSetup,
-    FlightOptions,
-    StepResult,
-    horizon_steps,
-    vehicle_outcomes,
-)
+from formation_gym.envs.core import CoreSetup, FlightOptions, StepResult, episode_outcome, horizon_steps, vehicle_outcomes
 from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome
 from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TraceWindow
@@ -161,15 +153,7 @@ class VectorCore(CoreSetup):
                 )
             else:  # nothing happened to this env's vehicles: what vehicle_outcomes gives, without its work
                 outcomes = [None] * self.per_env
-            outcome = None
-            if outcomes.count(None) != len(outcomes):
-                outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)
-            if outcome is None and verdict.success:
-                outcome = Outcome.SUCCESS
-            terminated = outcome is not None
-            truncated = not terminated and self.time_s[env] >= self.time_limit_s - TIME_LIMIT_SLACK_S
-            if truncated:
-                outcome = Outcome.TIME_LIMIT
+            outcome, terminated, truncated = episode_outcome(outcomes, verdict.success, self.time_s[env], self.time_limit_s)
             results.append(StepResult(states, events, by_vehicle, verdict, outcomes, outcome, terminated, truncated, own_status))
         return results
 

@@ -17,14 +17,13 @@ Two notions, kept apart:
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
+from formation_gym.planners.golden_section import golden_section
 from formation_gym.planners.problem import Box, Cylinder, Obstacle
 
 SEARCH_ITERATIONS = 30
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 class GrownObstacles:
@@ -103,19 +102,7 @@ def segment_clearance(starts: np.ndarray, ends: np.ndarray, obstacles: tuple[Obs
         def f(s: np.ndarray, obstacle: Obstacle = obstacle) -> np.ndarray:
             return obstacle.signed_distance(starts + s[:, None] * delta)
 
-        lo, hi = np.zeros(starts.shape[0]), np.ones(starts.shape[0])
-        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-        f1, f2 = f(x1), f(x2)
-        for _ in range(SEARCH_ITERATIONS):
-            left = f1 < f2
-            # Keep [lo, x2] where f(x1) < f(x2), else [x1, hi]; the kept interior point is reused.
-            hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
-            x2_new = np.where(left, x1, lo + _GOLDEN * (hi - lo))
-            x1_new = np.where(left, hi - _GOLDEN * (hi - lo), x2)
-            fresh = np.where(left, x1_new, x2_new)
-            f_fresh = f(fresh)
-            f1, f2 = np.where(left, f_fresh, f2), np.where(left, f1, f_fresh)
-            x1, x2 = x1_new, x2_new
+        lo, hi, f1, f2 = golden_section(f, starts.shape[0], SEARCH_ITERATIONS)
         bracket = (hi - lo) * np.linalg.norm(delta, axis=1)
         best = np.minimum(np.minimum(f(np.zeros_like(lo)), f(np.ones_like(lo))), np.minimum(f1, f2) - bracket)
         clearance = np.minimum(clearance, best)

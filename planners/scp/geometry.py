@@ -12,15 +12,14 @@ operations whatever the formation size.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
+from formation_gym.planners.golden_section import golden_section
 from formation_gym.planners.problem import Box, Cylinder, Obstacle
 
 #: Golden-section steps of :meth:`ObstacleArrays.closest`: the bracket shrinks to 0.618^40 < 5e-9 of the chord.
 SEARCH_ITERATIONS = 40
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 #: Below this length (m) a direction is treated as zero and a fallback direction is used.
 TINY = 1e-9
 
@@ -124,18 +123,7 @@ class ObstacleArrays:
             points = a + s[:, None] * delta
             return np.linalg.norm(points - self.nearest(points, which), axis=1)
 
-        lo, hi = np.zeros(a.shape[0]), np.ones(a.shape[0])
-        x1, x2 = hi - _GOLDEN, lo + _GOLDEN
-        f1, f2 = distance(x1), distance(x2)
-        for _ in range(SEARCH_ITERATIONS):
-            left = f1 < f2
-            hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
-            x2_new = np.where(left, x1, lo + _GOLDEN * (hi - lo))
-            x1_new = np.where(left, hi - _GOLDEN * (hi - lo), x2)
-            fresh = np.where(left, x1_new, x2_new)
-            f_fresh = distance(fresh)
-            f1, f2 = np.where(left, f_fresh, f2), np.where(left, f1, f_fresh)
-            x1, x2 = x1_new, x2_new
+        lo, hi, _, _ = golden_section(distance, a.shape[0], SEARCH_ITERATIONS)
         candidates = np.column_stack([np.zeros_like(lo), np.ones_like(lo), (lo + hi) / 2.0])
         values = np.column_stack([distance(candidates[:, k]) for k in range(3)])
         pick = np.argmin(values, axis=1)
