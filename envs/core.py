@@ -236,8 +236,6 @@ class FlightCore(CoreSetup):
             EnvClosedError: After :meth:`close`.
             gymnasium.error.ResetNeeded: Before the first reset, or after the episode ended.
         """
-        if self.running and not self.stack.world.closed:
-            return
         self.stack.world.require_open("step()")
         if not self.running:
             if not self._started:
@@ -281,6 +279,10 @@ class FlightCore(CoreSetup):
         outcome, terminated, truncated = episode_outcome(outcomes, verdict.success, self.time_s, self.time_limit_s, out_of_steps)
         self.running = not (terminated or truncated)
         return StepResult(states, collisions, by_vehicle, verdict, outcomes, outcome, terminated, truncated, status)
+
+    def close(self) -> None:
+        self.running = False  # a closed env is never running: require_running then names the close
+        super().close()
 
     def completion(self, result: StepResult) -> tuple[float, list[float]] | None:
         """On a successful step, the time (s since reset) and each vehicle's energy (Wh) at the completion tick."""
@@ -329,9 +331,13 @@ def vehicle_outcomes(
     its firmware ``status`` word (crash flag), the arena box (with its margin, m) its packed state ``rows`` must
     stay in, and its battery."""
     (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
+    if by_vehicle is None:  # the usual step: one pass that stops at the first vehicle with something to report
+        for row, word, empty in zip(rows, status, depleted):
+            if word & CRASHED_BIT or empty or not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high):
+                break
+        else:
+            return [None] * len(status)
     outside = [not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high) for row in rows]
     crashed = [bool(word & CRASHED_BIT) for word in status]
-    if by_vehicle is None and not (any(crashed) or any(outside) or any(depleted)):
-        return [None] * len(status)
     events = by_vehicle or [[] for _ in status]
     return [outcome_of(tuple(events[i]), crashed[i], outside[i], depleted[i]) for i in range(len(status))]

@@ -46,7 +46,8 @@ class ConstructorArguments:
 
     def __reduce__(self) -> tuple[Any, ...]:
         args, kwargs = self._constructor or ((), {})
-        return rebuild, (type(self), args, kwargs, self._generator_state())
+        spec = self.__dict__.get("_spec")  # the spec gym.make gave, if any
+        return rebuild, (type(self), args, kwargs, self._generator_state()), ({"_spec": spec} if spec is not None else None)
 
 
 def rebuild(env_class: type, args: tuple[Any, ...], kwargs: dict[str, Any], generator_state: dict[str, Any] | None) -> Any:

@@ -2,11 +2,10 @@
 
 Both are tables of strings, so registering imports nothing heavy (no pybullet).
 
-* Single-UAV ids are registered with Gymnasium: ``gym.make("formation_gym/Hover-v0")``. Each id's entry
-  point (:mod:`formation_gym.envs.single.tasks.entry_points`) wraps the env in Gymnasium's ``TimeLimit`` at the horizon of
-  the env actually built (its time limit at its agent rate), so ``env.spec.max_episode_steps`` gives the
-  horizon for any arguments (a mission, ``agent_hz``, ``time_limit_s``), and the wrapper truncates at the step
-  the env itself truncates at. (A count fixed in the registry would cut a longer mission short.)
+* Single-UAV ids are registered with Gymnasium: ``gym.make("formation_gym/Hover-v0")``. The env truncates
+  itself at its time limit, and its ``spec.max_episode_steps`` is the horizon of the env actually built (its
+  time limit at its agent rate), for any arguments (a mission, ``agent_hz``, ``time_limit_s``); the registry
+  fixes no count, which would cut a longer mission short, so ``gym.make`` adds no TimeLimit wrapper.
   ``gym.make_vec(id, num_envs=M, vectorization_mode="vector_entry_point")`` gives the native vector env
   (:mod:`formation_gym.envs.single.vector`): M envs stepped as one.
 * Formation ids: ``formation_gym.make_parallel("formation_gym/FormationSwap-v0", num_agents=4)``, or
@@ -28,11 +27,20 @@ NAMESPACE = "formation_gym"
 
 #: Single-UAV id -> entry point. Bump the version suffix when dynamics, reward or spaces change.
 SINGLE_UAV_TASKS: dict[str, str] = {
-    "formation_gym/Hover-v0": "formation_gym.envs.single.tasks.entry_points:hover",
-    "formation_gym/Track-v0": "formation_gym.envs.single.tasks.entry_points:track",
-    "formation_gym/Waypoints-v0": "formation_gym.envs.single.tasks.entry_points:waypoints",
-    "formation_gym/ReturnToHome-v0": "formation_gym.envs.single.tasks.entry_points:return_to_home",
-    "formation_gym/Obstacles-v0": "formation_gym.envs.single.tasks.entry_points:obstacles",
+    "formation_gym/Hover-v0": "formation_gym.envs.single.tasks.hover:HoverEnv",
+    "formation_gym/Track-v0": "formation_gym.envs.single.tasks.track:TrackEnv",
+    "formation_gym/Waypoints-v0": "formation_gym.envs.single.tasks.waypoints:WaypointsEnv",
+    "formation_gym/ReturnToHome-v0": "formation_gym.envs.single.tasks.waypoints:ReturnToHomeEnv",
+    "formation_gym/Obstacles-v0": "formation_gym.envs.single.tasks.obstacles:ObstaclesEnv",
+}
+
+#: Single-UAV id -> its ``vector_entry_point`` (:mod:`formation_gym.envs.single.tasks.entry_points`).
+SINGLE_UAV_VECTORS: dict[str, str] = {
+    "formation_gym/Hover-v0": "formation_gym.envs.single.tasks.entry_points:hover_vector",
+    "formation_gym/Track-v0": "formation_gym.envs.single.tasks.entry_points:track_vector",
+    "formation_gym/Waypoints-v0": "formation_gym.envs.single.tasks.entry_points:waypoints_vector",
+    "formation_gym/ReturnToHome-v0": "formation_gym.envs.single.tasks.entry_points:return_to_home_vector",
+    "formation_gym/Obstacles-v0": "formation_gym.envs.single.tasks.entry_points:obstacles_vector",
 }
 
 #: Formation id -> its module in ``formation_gym.envs.formation`` (PettingZoo's ``<name>_v<version>``).
@@ -51,7 +59,7 @@ def register_envs() -> None:
     """Register every single-UAV id with Gymnasium once (safe to call again)."""
     for env_id, entry_point in SINGLE_UAV_TASKS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry_point, vector_entry_point=f"{entry_point}_vector")
+            gym.register(id=env_id, entry_point=entry_point, vector_entry_point=SINGLE_UAV_VECTORS[env_id])
 
 
 def formation_id(name: str) -> str:

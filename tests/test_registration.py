@@ -90,7 +90,7 @@ def test_the_spec_tells_the_horizon_of_the_env_built(env_id, kwargs, steps):
         env.close()
 
 
-def test_the_time_limit_wrapper_truncates_where_the_env_does():
+def test_the_spec_horizon_is_where_the_env_truncates_itself():
     env = gym.make("formation_gym/Hover-v0", time_limit_s=0.2)
     try:
         env.reset(seed=0)

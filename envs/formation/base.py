@@ -177,7 +177,8 @@ class FormationEnv(ConstructorArguments, ParallelEnv):
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
         core = self.core
-        core.require_running()
+        if not core.running:  # (closed, not reset, or ended: require_running names which)
+            core.require_running()
         self._deliver(actions)
         result = core.advance()
         step_min_separation = self.stack.run_min_separation_m

@@ -8,10 +8,12 @@ tick loop, outcomes and termination); this view adds the observation layout,
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.envs.registration import EnvSpec
 
 from formation_gym.envs.arguments import bind_task, describe_options, flight_options
 from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, FlightCore, StepResult
@@ -98,6 +100,17 @@ class SingleUAVEnv(ConstructorArguments, gym.Env):
         """Truncation time, s."""
         return self.core.time_limit_s
 
+    @property
+    def spec(self) -> EnvSpec | None:
+        """The spec ``gym.make`` gave this env (None for an env made directly), its ``max_episode_steps`` the
+        env's horizon (:attr:`FlightCore.horizon_steps <formation_gym.envs.core.FlightCore.horizon_steps>`):
+        the env truncates itself there, so no TimeLimit wrapper is needed to tell a user or a library."""
+        return self.__dict__.get("_spec")
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        self._spec = None if value is None else dataclasses.replace(value, max_episode_steps=self.core.horizon_steps)
+
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         self.core.require_open("reset()")
@@ -112,7 +125,8 @@ class SingleUAVEnv(ConstructorArguments, gym.Env):
 
     def step(self, action: np.ndarray) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         core = self.core
-        core.require_running()
+        if not core.running:  # (closed, not reset, or ended: require_running names which)
+            core.require_running()
         core.send(action)
         result = core.advance()
         verdict = result.verdict

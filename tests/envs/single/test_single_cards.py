@@ -20,9 +20,9 @@ from formation_gym.registration import SINGLE_UAV_TASKS
 
 README = Path(formation_gym.envs.single.__file__).parent / "README.md"
 
-#: id -> env class (the card: its entry point's ``env_class``), and the shared base class's docstring.
+#: id -> env class (the card), and the shared base class's docstring.
 CARDS = {
-    env_id: getattr(importlib.import_module(entry.split(":")[0]), entry.split(":")[1]).env_class
+    env_id: getattr(importlib.import_module(entry.split(":")[0]), entry.split(":")[1])
     for env_id, entry in SINGLE_UAV_TASKS.items()
 } | {"SingleUAVEnv": single_env.SingleUAVEnv}
 
