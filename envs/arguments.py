@@ -49,6 +49,13 @@ def describe_options(init: Callable[..., None]) -> None:
     init.__signature__ = inspect.Signature([*parameters[:2], *own, *option_parameters()])  # type: ignore[attr-defined]
 
 
+def split_task_arguments(task_class: type[Task], kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``kwargs`` split into the task's constructor keywords and the rest (the env kind's and the flight options)."""
+    names = inspect.signature(task_class).parameters
+    task_kwargs = {name: value for name, value in kwargs.items() if name in names}
+    return task_kwargs, {name: value for name, value in kwargs.items() if name not in names}
+
+
 def bind_task(env_class: type, task_class: type[Task], kind_init: Callable[..., None]) -> None:
     """Make ``env_class`` take ``task_class``'s arguments in place of a task (module docstring).
 
@@ -60,12 +67,11 @@ def bind_task(env_class: type, task_class: type[Task], kind_init: Callable[..., 
         if parameter.kind is inspect.Parameter.POSITIONAL_ONLY else parameter
         for parameter in list(inspect.signature(task_class).parameters.values())
     ]
-    task_names = frozenset(parameter.name for parameter in task_parameters)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         self._remember(args, kwargs)
-        task_kwargs = {name: kwargs.pop(name) for name in task_names & kwargs.keys()}
-        kind_init(self, task_class(*args, **task_kwargs), **kwargs)
+        task_kwargs, rest = split_task_arguments(task_class, kwargs)
+        kind_init(self, task_class(*args, **task_kwargs), **rest)
 
     self_parameter, _task, *rest = inspect.signature(kind_init).parameters.values()
     __init__.__signature__ = inspect.Signature([self_parameter, *task_parameters, *rest])  # type: ignore[attr-defined]

@@ -219,9 +219,7 @@ class FlightCore(CoreSetup):
         """A new episode: the task's start, the firmware at power-on (armed by the first delivered action)."""
         self.require_open("reset()")
         start = self.task.reset(rng)
-        arena = self.task.arena()
-        self._arena_low = [float(value) - ARENA_MARGIN_M for value in arena.lower]
-        self._arena_high = [float(value) + ARENA_MARGIN_M for value in arena.upper]
+        self._arena_low, self._arena_high = arena_limits(self.task)
         states = self.stack.reset(start.positions, start.yaws, rng)
         self._arm_pending = True
         self.time_s = 0.0
@@ -303,6 +301,13 @@ def horizon_steps(step_s: float, time_limit_s: float) -> int:
         time_s += step_s
         steps += 1
     return steps
+
+
+def arena_limits(task: Task) -> tuple[list[float], list[float]]:
+    """The box a vehicle of ``task`` must stay in: its arena widened by :data:`~formation_gym.envs.outcome.ARENA_MARGIN_M`,
+    (lower, upper) world ENU m."""
+    arena = task.arena()
+    return [float(value) - ARENA_MARGIN_M for value in arena.lower], [float(value) + ARENA_MARGIN_M for value in arena.upper]
 
 
 def episode_outcome(

@@ -19,6 +19,7 @@ env's clock at the step's end ``end_s``, its time is
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Callable
 
 import numpy as np
@@ -28,7 +29,33 @@ from formation_gym.envs.world import CollisionEvent, CollisionKind, VehicleState
 from formation_gym.envs.world.states import PACKED_WIDTH
 
 
-class TickTrace:
+class _TickReadings(abc.ABC):
+    """What a trace and a window of it read alike from their ``ticks``, ``dt``, ``rows`` and ``energy_wh``."""
+
+    ticks: int
+    dt: float
+    rows: np.ndarray
+
+    @abc.abstractmethod
+    def energy_wh(self, tick: int) -> list[float]:
+        """Energy drawn since reset at the end of ``tick``, Wh, per vehicle."""
+
+    def time_s(self, tick: int, end_s: float) -> float:
+        """The time at the end of ``tick``, s, on the clock that reads ``end_s`` at the end of the run."""
+        return end_s - (self.ticks - 1 - tick) * self.dt
+
+    def states(self, tick: int, end_s: float) -> VehicleStates:
+        """The states at the end of ``tick`` (a copy), timed on the clock of :meth:`time_s`."""
+        return VehicleStates.adopt(self.time_s(tick, end_s), self.rows[tick].copy())
+
+    def completion(self, tick: int | None, end_s: float) -> tuple[float, list[float]]:
+        """When and at what energy a task completed at ``tick`` (None: the last tick): (time s on the clock of
+        :meth:`time_s`, (N) energy drawn since reset, Wh)."""
+        tick = self.ticks - 1 if tick is None else tick
+        return self.time_s(tick, end_s), self.energy_wh(tick)
+
+
+class TickTrace(_TickReadings):
     """The controller ticks of the last :meth:`FlightStack.run <formation_gym.envs.flight.FlightStack.run>`.
 
     Args:
@@ -73,28 +100,14 @@ class TickTrace:
         self.ticks = 0
         self.collisions = self.collision_ticks = ()
 
-    def time_s(self, tick: int, end_s: float) -> float:
-        """The time at the end of ``tick``, s, on the clock that reads ``end_s`` at the end of the run."""
-        return end_s - (self.ticks - 1 - tick) * self.dt
-
     def row(self, tick: int, vehicle: int) -> list[float]:
         """Vehicle ``vehicle``'s packed state at the end of ``tick``, as Python floats (columns of
         :data:`~formation_gym.envs.world.states.STATE_FIELDS`)."""
         return self.rows[tick, vehicle].tolist()
 
-    def states(self, tick: int, end_s: float) -> VehicleStates:
-        """The states at the end of ``tick`` (a copy), timed on the clock of :meth:`time_s`."""
-        return VehicleStates.adopt(self.time_s(tick, end_s), self.rows[tick].copy())
-
     def energy_wh(self, tick: int) -> list[float]:
         """(N) energy drawn since reset at the end of ``tick``, Wh (the meter's ``energy_wh`` bits)."""
         return [joules / SECONDS_PER_HOUR for joules in self.energy_j[tick].tolist()]
-
-    def completion(self, tick: int | None, end_s: float) -> tuple[float, list[float]]:
-        """When and at what energy a task completed at ``tick`` (None: the last tick): (time s on the clock of
-        :meth:`time_s`, (N) energy drawn since reset, Wh)."""
-        tick = self.ticks - 1 if tick is None else tick
-        return self.time_s(tick, end_s), self.energy_wh(tick)
 
     def first_contact_tick(self, vehicle: int, kind: CollisionKind) -> int | None:
         """The first tick of the run at which ``vehicle`` touched something of ``kind``, or None."""
@@ -104,7 +117,7 @@ class TickTrace:
         return min(ticks) if ticks else None
 
 
-class TraceWindow:
+class TraceWindow(_TickReadings):
     """The trace of ``count`` vehicles from ``first`` on, numbered from 0 (an env's vehicles in a vector env's
     stack): what :class:`TickTrace` offers a task, read through to the trace (no copy).
 
@@ -127,22 +140,12 @@ class TraceWindow:
         """(capacity, count, 24) the window's columns of :attr:`TickTrace.rows` (a view)."""
         return self.trace.rows[:, self.first : self.first + self.num_vehicles]
 
-    def time_s(self, tick: int, end_s: float) -> float:
-        return self.trace.time_s(tick, end_s)
-
     def row(self, tick: int, vehicle: int) -> list[float]:
         return self.trace.row(tick, self.first + vehicle)
-
-    def states(self, tick: int, end_s: float) -> VehicleStates:
-        return VehicleStates.adopt(self.time_s(tick, end_s), self.rows[tick].copy())
 
     def energy_wh(self, tick: int) -> list[float]:
         window = self.trace.energy_j[tick, self.first : self.first + self.num_vehicles]
         return [joules / SECONDS_PER_HOUR for joules in window.tolist()]
-
-    def completion(self, tick: int | None, end_s: float) -> tuple[float, list[float]]:
-        tick = self.ticks - 1 if tick is None else tick
-        return self.time_s(tick, end_s), self.energy_wh(tick)
 
     def first_contact_tick(self, vehicle: int, kind: CollisionKind) -> int | None:
         return self.trace.first_contact_tick(self.first + vehicle, kind)

@@ -20,8 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from formation_gym.envs.core import CoreSetup, FlightOptions, StepResult, episode_outcome, horizon_steps, vehicle_outcomes
-from formation_gym.envs.outcome import ARENA_MARGIN_M, CRASHED_BIT, Outcome
+from formation_gym.envs.core import (
+    CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, horizon_steps, vehicle_outcomes,
+)
+from formation_gym.envs.outcome import CRASHED_BIT, Outcome
 from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TraceWindow
 from formation_gym.envs.world import AeroEffect, CollisionEvent, CollisionKind, VehicleStates
@@ -59,9 +61,7 @@ class VectorCore(CoreSetup):
         self.time_s = [0.0] * self.num_envs
         """Seconds since each env's last reset."""
         self._arm_pending = [True] * self.num_envs
-        self._arena_low: list[list[float]] = [[] for _ in tasks]
-        self._arena_high: list[list[float]] = [[] for _ in tasks]
-        self._low = np.full((self.num_vehicles, 3), -np.inf)  # the same bounds per vehicle, for the numpy check
+        self._low = np.full((self.num_vehicles, 3), -np.inf)  # each vehicle's arena limits (its env's), world ENU m
         self._high = np.full((self.num_vehicles, 3), np.inf)
         self._windows = [TraceWindow(self.stack.trace, e * per_env, per_env) for e in range(self.num_envs)]
         self._lossy = type(tasks[0]).links_lost is not Task.links_lost
@@ -77,11 +77,8 @@ class VectorCore(CoreSetup):
         self.require_open("reset()")
         task = self.tasks[env]
         start = task.reset(rng)
-        arena = task.arena()
-        self._arena_low[env] = [float(value) - ARENA_MARGIN_M for value in arena.lower]
-        self._arena_high[env] = [float(value) + ARENA_MARGIN_M for value in arena.upper]
         window = slice(env * self.per_env, (env + 1) * self.per_env)
-        self._low[window], self._high[window] = self._arena_low[env], self._arena_high[env]
+        self._low[window], self._high[window] = arena_limits(task)
         self.stack.reset_vehicles(list(self.vehicles_of(env)), start.positions, start.yaws, rng)
         self._arm_pending[env] = True
         self.time_s[env] = 0.0
@@ -123,7 +120,8 @@ class VectorCore(CoreSetup):
         status_words = stack.status
         status = status_words.tolist()
         depleted = stack.meter.depleted
-        inside = ((stack.states.packed[:, 0:3] >= self._low) & (stack.states.packed[:, 0:3] <= self._high)).all(axis=1)
+        positions = stack.states.packed[:, 0:3]
+        inside = ((positions >= self._low) & (positions <= self._high)).all(axis=1)
         flagged = (~inside | ((status_words & CRASHED_BIT) != 0) | depleted).reshape(self.num_envs, self.per_env).any(axis=1)
         flagged_envs = flagged.tolist()
         depleted_list = depleted.tolist()
@@ -149,7 +147,7 @@ class VectorCore(CoreSetup):
             if events or flagged_envs[env]:
                 outcomes = vehicle_outcomes(
                     states.rows, by_vehicle, own_status, depleted_list[first : first + self.per_env],
-                    self._arena_low[env], self._arena_high[env],
+                    self._low[first].tolist(), self._high[first].tolist(),
                 )
             else:  # nothing happened to this env's vehicles: what vehicle_outcomes gives, without its work
                 outcomes = [None] * self.per_env

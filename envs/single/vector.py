@@ -18,7 +18,6 @@ one in ``info["final_obs"]`` and its info in ``info["final_info"]``).
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from typing import Any
 
@@ -28,7 +27,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from formation_gym.envs.arguments import flight_options
+from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.core import StepResult
 from formation_gym.envs.energy.meter import INFO_KEYS
 from formation_gym.envs.observations import ObservationInputs, ObservationLayout
@@ -75,10 +74,9 @@ class SingleUAVVectorEnv(VectorEnv):
         task_class = env_class.task_class
         if task_class is None:
             raise ConfigError("env_class", env_class.__name__, "must be an env class bound to a task class")
-        task_names = set(inspect.signature(task_class).parameters)
-        task_kwargs = {name: kwargs.pop(name) for name in task_names & kwargs.keys()}
+        task_kwargs, options = split_task_arguments(task_class, kwargs)
         tasks: list[SingleTask] = [task_class(**task_kwargs) for _ in range(num_envs)]
-        self.core = core = VectorCore(tasks, flight_options(env_class.__name__, kwargs), DEFAULT_EFFECTS)
+        self.core = core = VectorCore(tasks, flight_options(env_class.__name__, options), DEFAULT_EFFECTS)
         self.num_envs = num_envs
         self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": core.agent_hz}
         self.autoreset_mode = mode
