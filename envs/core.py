@@ -293,6 +293,32 @@ class FlightCore(CoreSetup):
         return {"task": self.task.describe(), "energy": self.stack.meter.describe(), "controller_abi": ABI_VERSION}
 
 
+class CoreView:
+    """Mixin of the env kinds: what each shows of its :class:`FlightCore` (the task, stack, codec and rates as
+    attributes, the time limit, ``describe`` and ``close``)."""
+
+    core: FlightCore
+
+    def view_core(self, core: FlightCore) -> None:
+        """Fly on ``core`` (called once, in the env's constructor)."""
+        self.core = core
+        self.task, self.stack, self.codec = core.task, core.stack, core.codec
+        self.action_type, self.agent_hz, self.ticks_per_step = core.action_type, core.agent_hz, core.ticks_per_step
+        self.render_mode = core.render_mode
+
+    @property
+    def time_limit_s(self) -> float:
+        """Truncation time, s."""
+        return self.core.time_limit_s
+
+    def describe(self) -> dict[str, Any]:
+        """What this env flies, as plain data (:meth:`FlightCore.describe`)."""
+        return self.core.describe()
+
+    def close(self) -> None:
+        self.core.close()
+
+
 def horizon_steps(step_s: float, time_limit_s: float) -> int:
     """Agent steps of ``step_s`` s until an episode reaches ``time_limit_s`` s, the clock summed step by step as
     the cores sum it (so the count agrees with their truncation to the bit)."""

@@ -43,7 +43,7 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from formation_gym.envs.arguments import bind_task, describe_options, flight_options
-from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, FlightCore, enum_option, number_in
+from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, CoreView, FlightCore, enum_option, number_in
 from formation_gym.envs.formation.observations import FormationLayout, FormationObservations, NeighbourMode
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
 from formation_gym.envs.observations import ObservationInputs
@@ -57,7 +57,7 @@ from formation_gym.errors import ConfigError
 PENALISED = (Outcome.COLLISION, Outcome.CRASH)
 
 
-class FormationEnv(ConstructorArguments, ParallelEnv):
+class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
     """A formation task (see each task module's env card for its targets, reward and success).
 
     Args:
@@ -109,12 +109,10 @@ class FormationEnv(ConstructorArguments, ParallelEnv):
             raise ConfigError("collision_penalty", collision_penalty, "must be a finite number >= 0")
         if max_cycles is not None and (isinstance(max_cycles, bool) or not isinstance(max_cycles, int) or max_cycles < 1):
             raise ConfigError("max_cycles", max_cycles, "must be an integer number of steps >= 1, or None")
-        self.core = core = FlightCore(task, flight_options(type(self).__name__, options), DEFAULT_FORMATION_EFFECTS)
+        core = FlightCore(task, flight_options(type(self).__name__, options), DEFAULT_FORMATION_EFFECTS)
+        self.view_core(core)
         core.max_steps = max_cycles
         self.max_cycles = max_cycles
-        self.task, self.stack, self.codec = task, core.stack, core.codec
-        self.action_type, self.agent_hz, self.ticks_per_step = core.action_type, core.agent_hz, core.ticks_per_step
-        self.render_mode = core.render_mode
         self.team_weight = float(team_weight)
         self.collision_penalty = float(collision_penalty)
         count = task.num_agents
@@ -130,11 +128,6 @@ class FormationEnv(ConstructorArguments, ParallelEnv):
         self._np_random: np.random.Generator | None = None
         self._episode_min_separation = np.inf
         self._view: TaskView | None = None
-
-    @property
-    def time_limit_s(self) -> float:
-        """Truncation time, s."""
-        return self.core.time_limit_s
 
     @property
     def current_view(self) -> TaskView:
@@ -226,13 +219,6 @@ class FormationEnv(ConstructorArguments, ParallelEnv):
 
     def action_space(self, agent: str) -> spaces.Box:
         return self.action_spaces[agent]
-
-    def close(self) -> None:
-        self.core.close()
-
-    def describe(self) -> dict[str, Any]:
-        """What this env flies, as plain data (:meth:`FlightCore.describe <formation_gym.envs.core.FlightCore.describe>`)."""
-        return self.core.describe()
 
     # ------------------------------------------------------------------ internals
     def _action_rows(self, actions: dict[str, np.ndarray]) -> list[np.ndarray]:

@@ -16,7 +16,7 @@ import numpy as np
 from gymnasium.envs.registration import EnvSpec
 
 from formation_gym.envs.arguments import bind_task, describe_options, flight_options
-from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, FlightCore, StepResult
+from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, CoreView, FlightCore, StepResult
 from formation_gym.envs.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.pickling import ConstructorArguments
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
@@ -28,7 +28,7 @@ from formation_gym.envs.world.camera import camera_frame
 CAMERA_DISTANCE_M = 4.0
 
 
-class SingleUAVEnv(ConstructorArguments, gym.Env):
+class SingleUAVEnv(ConstructorArguments, CoreView, gym.Env):
     """A single-UAV task (see each task's env card for its target, reward and success).
 
     Args:
@@ -83,10 +83,8 @@ class SingleUAVEnv(ConstructorArguments, gym.Env):
 
     def __init__(self, task: SingleTask, *, dict_observation: bool = False, **options: Any) -> None:
         self._remember((task,), {"dict_observation": dict_observation, **options})
-        self.core = core = FlightCore(task, flight_options(type(self).__name__, options), DEFAULT_EFFECTS)
-        self.task, self.stack, self.codec = task, core.stack, core.codec
-        self.action_type, self.agent_hz, self.ticks_per_step = core.action_type, core.agent_hz, core.ticks_per_step
-        self.render_mode = core.render_mode
+        core = FlightCore(task, flight_options(type(self).__name__, options), DEFAULT_EFFECTS)
+        self.view_core(core)
         self.metadata = {**self.metadata, "render_fps": core.agent_hz}
         self.layout = ObservationLayout()
         self.writer = self.layout.writer(self.stack.world.spec.obstacles)
@@ -94,11 +92,6 @@ class SingleUAVEnv(ConstructorArguments, gym.Env):
         self.action_space = self.codec.space
         self.observation_space = self.layout.dict_space() if dict_observation else self.layout.box_space()
         self._target: Target | None = None
-
-    @property
-    def time_limit_s(self) -> float:
-        """Truncation time, s."""
-        return self.core.time_limit_s
 
     @property
     def spec(self) -> EnvSpec | None:
@@ -145,13 +138,6 @@ class SingleUAVEnv(ConstructorArguments, gym.Env):
         if self.render_mode != "rgb_array":
             return None
         return camera_frame(self.stack.world.backend.client, self.stack.states.position[0], CAMERA_DISTANCE_M)
-
-    def close(self) -> None:
-        self.core.close()
-
-    def describe(self) -> dict[str, Any]:
-        """What this env flies, as plain data (:meth:`FlightCore.describe <formation_gym.envs.core.FlightCore.describe>`)."""
-        return self.core.describe()
 
     @property
     def current_target(self) -> Target:
