@@ -26,9 +26,8 @@ if one is set, after ``max_steps`` agent steps).
 from __future__ import annotations
 
 import dataclasses
-import functools
 from collections.abc import Iterable, Mapping
-from typing import Any, NamedTuple
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -73,7 +72,7 @@ class FlightOptions:
         sensor_noise: Fly the controllers on noisy estimates (thesis avionics error levels).
         vehicle: Vehicle name or YAML path (every vehicle flies the same airframe).
         energy_model: Power model id ("momentum" or "bldc").
-        backend: "pybullet" or "analytic" (the analytic backend has no vehicle-vehicle contacts and no rendering).
+        backend: "pybullet" or "analytic" (the analytic backend detects vehicle-vehicle contacts without a contact response, and does not render).
         time_limit_s: Truncation time, s (default: the task's).
         render_mode: None, "rgb_array" (headless TinyRenderer) or "human" (pybullet GUI; on Linux it needs a
             display, DISPLAY or WAYLAND_DISPLAY set, else a ConfigError is raised before pybullet starts).
@@ -106,8 +105,9 @@ def number_in(value: object, low: float, high: float) -> bool:
     return is_finite_real(value) and low <= value <= high
 
 
-class StepResult(NamedTuple):
-    """What one agent step came to (a tuple: one is made every step).
+@dataclasses.dataclass(slots=True)
+class StepResult:
+    """What one agent step came to (slots: one is made every step, and its fields are read at slot speed).
 
     Attributes:
         states: The vehicles' true states at the step's end.
@@ -163,7 +163,7 @@ class CoreSetup:
             effects=default_effects if options.effects is None else options.effects, wind=options.wind,
             vehicle=options.vehicle, backend=backend, substeps=options.substeps, gains=task.gains,
             energy_model=options.energy_model, sensor_noise=options.sensor_noise, gui=render_mode == "human",
-            vehicle_contacts=copies == 1,
+            group_size=task.num_agents,  # each copy one vehicle group: the copies neither touch nor feel each other's wakes
         )
         self.agent_hz = options.agent_hz
         self.ticks_per_step = ticks_per_agent_step(self.stack, options.agent_hz)
@@ -208,7 +208,7 @@ class FlightCore(CoreSetup):
         self._arena_low: list[float] = []
         self._arena_high: list[float] = []
 
-    @functools.cached_property
+    @property
     def horizon_steps(self) -> int:
         """Agent steps of an episode that runs to truncation: the time limit at the agent rate (or ``max_steps``,
         if set and sooner), counted as :meth:`advance` counts time."""
@@ -263,18 +263,24 @@ class FlightCore(CoreSetup):
         stack = self.stack
         collisions = stack.run(self.ticks_per_step)
         self.steps += 1
-        self.time_s += self.ticks_per_step * stack.dt
+        self.time_s = time_s = self.time_s + self.ticks_per_step * stack.dt
         states = stack.states
-        verdict = self.task.evaluate(self.time_s, states, collisions, stack.trace)
-        status = stack.status.tolist()
+        verdict = self.task.evaluate(time_s, states, collisions, stack.trace)
+        status = stack.controller.status.tolist()
+        depleted = stack.meter.depleted.tolist()
+        rows = states.rows
         by_vehicle = None
         if collisions:
             by_vehicle = [[] for _ in range(self.num_vehicles)]
             for event in collisions:
                 by_vehicle[event.vehicle].append(event)
-        outcomes = vehicle_outcomes(states.rows, by_vehicle, status, self.stack.meter.depleted.tolist(), self._arena_low, self._arena_high)
+        if by_vehicle is None and not any_flagged(rows, status, depleted, self._arena_low, self._arena_high):
+            outcomes: list[Outcome | None] = [None] * self.num_vehicles  # the usual step: nothing to report
+            own = None
+        else:
+            own = outcomes = vehicle_outcomes(rows, by_vehicle, status, depleted, self._arena_low, self._arena_high)
         out_of_steps = self.max_steps is not None and self.steps >= self.max_steps
-        outcome, terminated, truncated = episode_outcome(outcomes, verdict.success, self.time_s, self.time_limit_s, out_of_steps)
+        outcome, terminated, truncated = episode_outcome(own, verdict.success, time_s, self.time_limit_s, out_of_steps)
         self.running = not (terminated or truncated)
         return StepResult(states, collisions, by_vehicle, verdict, outcomes, outcome, terminated, truncated, status)
 
@@ -337,13 +343,13 @@ def arena_limits(task: Task) -> tuple[list[float], list[float]]:
 
 
 def episode_outcome(
-    outcomes: list[Outcome | None], success: bool, time_s: float, time_limit_s: float, out_of_steps: bool = False
+    outcomes: list[Outcome | None] | None, success: bool, time_s: float, time_limit_s: float, out_of_steps: bool = False
 ) -> tuple[Outcome | None, bool, bool]:
     """The episode's (outcome, terminated, truncated) after a step at ``time_s`` s (module docstring's policy):
-    the first of :data:`TERMINAL_PRECEDENCE` among the vehicles' own ``outcomes``, else success, else the time
-    limit (or the step limit, ``out_of_steps``)."""
+    the first of :data:`TERMINAL_PRECEDENCE` among the vehicles' own ``outcomes`` (None: no vehicle has one),
+    else success, else the time limit (or the step limit, ``out_of_steps``)."""
     outcome = None
-    if outcomes.count(None) != len(outcomes):
+    if outcomes is not None and outcomes.count(None) != len(outcomes):
         outcome = next(candidate for candidate in TERMINAL_PRECEDENCE if candidate in outcomes)
     if outcome is None and success:
         outcome = Outcome.SUCCESS
@@ -354,20 +360,26 @@ def episode_outcome(
     return outcome, terminated, truncated
 
 
+def any_flagged(
+    rows: list[list[float]], status: list[int], depleted: list[bool], arena_low: list[float], arena_high: list[float],
+) -> bool:
+    """Whether any vehicle has crashed (firmware ``status`` word), emptied its battery or left the arena box
+    (with its margin, m) that its packed state ``rows`` must stay in: one pass that stops at the first."""
+    (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
+    for row, word, empty in zip(rows, status, depleted):
+        if word & CRASHED_BIT or empty or not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high):
+            return True
+    return False
+
+
 def vehicle_outcomes(
     rows: list[list[float]], by_vehicle: list[list[CollisionEvent]] | None, status: list[int], depleted: list[bool],
     arena_low: list[float], arena_high: list[float],
 ) -> list[Outcome | None]:
     """Each vehicle's terminal outcome this step, if any, from its collisions (``by_vehicle``: None for none),
     its firmware ``status`` word (crash flag), the arena box (with its margin, m) its packed state ``rows`` must
-    stay in, and its battery."""
+    stay in, and its battery (:func:`any_flagged` tells first, cheaply, whether any vehicle has one)."""
     (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
-    if by_vehicle is None:  # the usual step: one pass that stops at the first vehicle with something to report
-        for row, word, empty in zip(rows, status, depleted):
-            if word & CRASHED_BIT or empty or not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high):
-                break
-        else:
-            return [None] * len(status)
     outside = [not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high) for row in rows]
     crashed = [bool(word & CRASHED_BIT) for word in status]
     events = by_vehicle or [[] for _ in status]

@@ -58,6 +58,9 @@ class FlightStackConfig:
         sensors: Error levels of the estimate the controller flies on; ``None`` flies on the true state.
         vehicle_contacts: Vehicles collide with each other (off: they pass through each other, see
             :class:`~formation_gym.envs.world.World`).
+        group_size: Vehicles per group (None: one group of all): vehicles of different groups neither touch nor
+            feel each other's wakes, and each group's separation is measured alone (the envs of a vector env; see
+            :class:`~formation_gym.envs.world.World`).
     """
 
     vehicle: str = "thesis_f450"
@@ -70,6 +73,7 @@ class FlightStackConfig:
     energy_model: EnergyModelId | str = DEFAULT_ENERGY_MODEL
     sensors: SensorSuite | None = None
     vehicle_contacts: bool = True
+    group_size: int | None = None
 
 
 class FlightStack:
@@ -87,7 +91,7 @@ class FlightStack:
         self.dt = self.controller.settings.dt
         self.world = World(
             self.vehicle, config.num_vehicles, config.world, config.backend, self.dt, config.substeps, gui=gui,
-            vehicle_contacts=config.vehicle_contacts,
+            vehicle_contacts=config.vehicle_contacts, group_size=config.group_size,
         )
         model = make_energy_model(config.energy_model, self.vehicle, air_density=config.world.air_density)
         self.meter = EnergyMeter(model, self.vehicle.battery, config.num_vehicles, self.dt)
@@ -97,15 +101,21 @@ class FlightStack:
         """The sensor estimator the controller flies on (``None`` without sensor noise)."""
         self.states: VehicleStates = self.world.states
         self.collisions: tuple[CollisionEvent, ...] = ()
-        self.run_min_separation_m = math.inf
+        self.run_min_separation_m: float | np.ndarray = (
+            math.inf if self.world.num_groups == 1 else np.full(self.world.num_groups, math.inf)
+        )
         self.trace = TickTrace(config.num_vehicles, self.dt)
         """The ticks of the last :meth:`run`: end states, cumulative energy and the tick of each collision."""
         batch = self.controller.kernel_batch
         batch.row_stride = PACKED_WIDTH  # the true rows and the estimate rows alike
-        meter = self.meter.kernel_meter
+        meter: object = self.meter.kernel_meter
+        meter_address: int | tuple[int, ...] = ctypes.addressof(self.meter.kernel_meter)
+        if self.world.num_groups > 1:  # each vehicle group's energy accounted as by a meter of the group alone
+            meter = self.meter.group_kernel_meters(self.world.group_size)
+            meter_address = tuple(ctypes.addressof(group) for group in meter)
         self.world.attach(
             (function_address(load_firmware(), "fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
-            (function_address(load_energy_kernel(), "fge_meter_tick"), meter, ctypes.addressof(meter)),
+            (function_address(load_energy_kernel(), "fge_meter_tick"), meter, meter_address),
             self._trace_buffers(),
             self.estimator.hook if self.estimator is not None else None,
         )
@@ -178,8 +188,8 @@ class FlightStack:
     def run(self, ticks: int) -> tuple[CollisionEvent, ...]:
         """``ticks`` controller periods under the current commands; returns every collision seen
         (:attr:`collisions` holds the last tick's; :attr:`run_min_separation_m` the least distance
-        between two vehicle centres at the ends of the ticks, m; :attr:`trace` every tick's end state and
-        energy; the meter's ``mean_power_w`` is over these ticks)."""
+        between two vehicle centres at the ends of the ticks, m, one per vehicle group with several groups;
+        :attr:`trace` every tick's end state and energy; the meter's ``mean_power_w`` is over these ticks)."""
         trace = self.trace
         self.meter.start_step()
         if ticks > trace.capacity and trace.reserve(ticks):
@@ -218,17 +228,20 @@ def build_stack(
     sensor_noise: bool,
     gui: bool,
     vehicle_contacts: bool = True,
+    group_size: int | None = None,
 ) -> FlightStack:
     """The flight stack of an env: ``world`` with the env's ``effects`` (and ``wind``, if given) switched on,
     the thesis avionics' sensor errors when ``sensor_noise`` is on. Shared by the single-UAV and formation envs.
     ``wind`` may be a mapping of :class:`~formation_gym.envs.world.WindSpec`'s fields (from YAML);
-    ``vehicle_contacts=False`` lets the vehicles pass through each other (the copies of a vector env's task)."""
+    ``vehicle_contacts=False`` lets the vehicles pass through each other; ``group_size`` splits them into groups that
+    do not see each other (the copies of a vector env's task, one group each)."""
     spec = world.with_effects(parse_effects(effects))
     if wind is not None:
         spec = dataclasses.replace(spec, wind=wind if isinstance(wind, WindSpec) else wind_spec_from_mapping(wind))
     config = FlightStackConfig(
         vehicle=vehicle, num_vehicles=num_vehicles, world=spec, backend=backend, substeps=substeps, gains=gains,
         energy_model=energy_model, sensors=SensorSuite() if sensor_noise else None, vehicle_contacts=vehicle_contacts,
+        group_size=group_size,
     )
     return FlightStack(config, gui=gui)
 

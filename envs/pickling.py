@@ -36,7 +36,7 @@ class ConstructorArguments:
             self._constructor = (args, dict(kwargs))
 
     def _generator_state(self) -> dict[str, Any] | None:
-        generator = self.__dict__.get("_np_random")
+        generator = getattr(self, "_np_random", None)
         return None if generator is None else generator.bit_generator.state
 
     def _restore_generator(self, state: dict[str, Any]) -> None:
@@ -46,7 +46,7 @@ class ConstructorArguments:
 
     def __reduce__(self) -> tuple[Any, ...]:
         args, kwargs = self._constructor or ((), {})
-        spec = self.__dict__.get("_spec")  # the spec gym.make gave, if any
+        spec = getattr(self, "_spec", None)  # the spec gym.make gave, if any
         return rebuild, (type(self), args, kwargs, self._generator_state()), ({"_spec": spec} if spec is not None else None)
 
 

@@ -8,7 +8,10 @@ its own task object, clock, step count and episode generator, and resets on
 its own (:meth:`VectorCore.reset_env`: its vehicles, their firmware instances,
 their battery accounts), while one agent step of all M is one action write, one
 call into the C tick loop for every vehicle of every env, and one observation
-build.
+build. The task verdicts are the task kind's batch's (:class:`VerdictBatch`), one
+pass over arrays for the envs to which nothing happened (no contact event, no
+vehicle outcome); only the others, and those the batch leaves undecided, are
+judged env by env by their own tasks.
 
 The termination policy is :class:`~formation_gym.envs.core.FlightCore`'s, per env.
 """
@@ -16,19 +19,64 @@ The termination policy is :class:`~formation_gym.envs.core.FlightCore`'s, per en
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from typing import Any
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
 from formation_gym.envs.core import (
-    CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, horizon_steps, vehicle_outcomes,
+    TIME_LIMIT_SLACK_S, CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, horizon_steps,
+    vehicle_outcomes,
 )
 from formation_gym.envs.outcome import CRASHED_BIT, Outcome
-from formation_gym.envs.task import Task
+from formation_gym.envs.task import Task, Verdict
 from formation_gym.envs.tick_trace import TraceWindow
 from formation_gym.envs.world import AeroEffect, CollisionEvent, CollisionKind, VehicleStates
 from formation_gym.errors import ConfigError
 from formation_gym.firmware import ArmRequest
+
+
+class BatchVerdicts(Protocol):
+    """What the core reads and writes of a batch's verdicts on one agent step, (M,) arrays over the envs."""
+
+    @property
+    def success(self) -> np.ndarray:
+        """(M,) bool: the env's task is complete."""
+
+    @property
+    def decided(self) -> np.ndarray:
+        """(M,) bool: the envs the batch judged."""
+
+    def put(self, env: int, verdict: Any) -> None:
+        """Record the verdict of env ``env``, judged by its own task."""
+
+
+class VerdictBatch(Protocol):
+    """How the M tasks are judged at once (for the single-UAV kinds, a
+    :class:`~formation_gym.envs.single.task.TaskBatch`)."""
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> BatchVerdicts:
+        """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) it can
+        decide, at ``time_s`` ((M,) s since each env's reset), from the stack's packed vehicle states (M n, 24)."""
+
+
+class VectorStep(NamedTuple):
+    """What one agent step of the M envs came to (a tuple: one is made every step); an env that was not stepped
+    reads no verdict (0 / False), not ended, outcome None.
+
+    Attributes:
+        verdicts: The task verdicts of the stepped envs.
+        terminated: (M,) bool: the env's episode ended by an outcome or by success.
+        truncated: (M,) bool: it ended at the time limit.
+        outcomes: Each env's episode outcome (None while it runs).
+        results: The full result of each env judged on its own (a contact event, a vehicle outcome, or
+            undecided by the batch), by env; the others' are their arrays' entries.
+    """
+
+    verdicts: BatchVerdicts
+    terminated: np.ndarray
+    truncated: np.ndarray
+    outcomes: list[Outcome | None]
+    results: dict[int, StepResult]
 
 
 class VectorCore(CoreSetup):
@@ -38,13 +86,17 @@ class VectorCore(CoreSetup):
         tasks: The M tasks (alike: the same class and arguments; their vehicles and world are the first's).
         options: How they are flown (the same for every env).
         default_effects: The effects when ``options.effects`` is None.
+        batch: The tasks' verdicts at once, of ``tasks`` (their kind's batch).
 
     Raises:
         ConfigError: An option out of its range, no tasks, tasks of different sizes, or wind (each env would
             need its own wind field; vector envs fly without wind for now).
     """
 
-    def __init__(self, tasks: Sequence[Task], options: FlightOptions, default_effects: Iterable[str | AeroEffect]) -> None:
+    def __init__(
+        self, tasks: Sequence[Task], options: FlightOptions, default_effects: Iterable[str | AeroEffect],
+        batch: VerdictBatch,
+    ) -> None:
         if not tasks:
             raise ConfigError("num_envs", 0, "a vector env needs at least one env")
         per_env = tasks[0].num_agents
@@ -55,12 +107,13 @@ class VectorCore(CoreSetup):
             raise ConfigError("effects", sorted(effect.value for effect in self.stack.world.spec.effects),
                               "vector envs fly without wind (one wind field would be shared by every env)")
         self.tasks = list(tasks)
+        self.batch = batch
         self.num_envs = len(tasks)
         self.per_env = per_env
         self.horizon_steps = horizon_steps(self.ticks_per_step * self.stack.dt, self.time_limit_s)
-        self.time_s = [0.0] * self.num_envs
-        """Seconds since each env's last reset."""
-        self._arm_pending = [True] * self.num_envs
+        self.time_s = np.zeros(self.num_envs)
+        """(M,) seconds since each env's last reset (summed step by step, as :class:`FlightCore` sums its clock)."""
+        self._arm_pending = np.ones(self.num_envs, dtype=bool)
         self._low = np.full((self.num_vehicles, 3), -np.inf)  # each vehicle's arena limits (its env's), world ENU m
         self._high = np.full((self.num_vehicles, 3), np.inf)
         self._windows = [TraceWindow(self.stack.trace, e * per_env, per_env) for e in range(self.num_envs)]
@@ -88,79 +141,104 @@ class VectorCore(CoreSetup):
         first = env * self.per_env
         return VehicleStates.adopt(self.stack.states.time, self.stack.states.packed[first : first + self.per_env])
 
-    def send(self, actions: Any, active: Sequence[bool]) -> None:
-        """Check the (M n, k) actions and write one packet per vehicle of each ``active`` env whose uplink is up
-        (the first delivered action after a reset arms); the vehicles of other envs receive nothing.
+    def send(self, actions: Any, active: np.ndarray) -> None:
+        """Check the (M n, k) actions and write one packet per vehicle of each ``active`` ((M,) bool) env whose
+        uplink is up (the first delivered action after a reset arms); the vehicles of other envs receive nothing.
 
         Raises:
             ConfigError: A misshapen or out-of-range action.
             NonFiniteInputError: A NaN or infinite component.
         """
         per_env = self.per_env
-        live = np.repeat(np.asarray(active, dtype=bool), per_env)
+        live = np.repeat(active, per_env) if per_env > 1 else active.copy()
         if self._lossy:  # tasks whose links can drop: ask each active env
-            for env, task in enumerate(self.tasks):
-                if active[env]:
-                    live[env * per_env : (env + 1) * per_env] = ~task.links_lost(self.time_s[env])
-        arming = np.repeat(np.asarray(self._arm_pending, dtype=bool), per_env)
-        if any(self._arm_pending):
+            times = self.time_s.tolist()
+            for env in active.nonzero()[0].tolist():
+                live[env * per_env : (env + 1) * per_env] = ~self.tasks[env].links_lost(times[env])
+        pending = self._arm_pending
+        if pending.any():
+            arming = np.repeat(pending, per_env)
             self.codec.command(actions, ArmRequest.ARM, live & arming)
             self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
+            pending &= ~live.reshape(self.num_envs, per_env).any(axis=1)  # a delivered action armed its env
         else:
             self.codec.command(actions, ArmRequest.KEEP, live)
-        delivered = live.reshape(self.num_envs, per_env).any(axis=1).tolist()
-        self._arm_pending = [pending and not sent for pending, sent in zip(self._arm_pending, delivered)]
 
-    def advance(self, active: Sequence[bool]) -> list[StepResult | None]:
-        """Fly one agent step of controller ticks for every vehicle (one C call); each ``active`` env's verdict
-        and outcomes (None for the others, whose vehicles flew on and are reset by their caller)."""
+    def advance(self, active: np.ndarray) -> VectorStep:
+        """Fly one agent step of controller ticks for every vehicle (one C call); the verdicts and outcomes of the
+        ``active`` ((M,) bool) envs (the others' vehicles flew on and are reset by their caller)."""
         stack = self.stack
         collisions = stack.run(self.ticks_per_step)
-        step_s = self.ticks_per_step * stack.dt
+        count, per_env = self.num_envs, self.per_env
+        time_s = self.time_s
+        np.add(time_s, self.ticks_per_step * stack.dt, out=time_s, where=active)
         status_words = stack.status
-        status = status_words.tolist()
         depleted = stack.meter.depleted
-        positions = stack.states.packed[:, 0:3]
-        inside = ((positions >= self._low) & (positions <= self._high)).all(axis=1)
-        flagged = (~inside | ((status_words & CRASHED_BIT) != 0) | depleted).reshape(self.num_envs, self.per_env).any(axis=1)
-        flagged_envs = flagged.tolist()
-        depleted_list = depleted.tolist()
-        by_env: list[list[CollisionEvent]] = [[] for _ in range(self.num_envs)]
+        packed = stack.states.packed
+        positions = packed[:, 0:3]
+        inside = (positions >= self._low) & (positions <= self._high)
+        flagged = ~(inside[:, 0] & inside[:, 1] & inside[:, 2]) | ((status_words & CRASHED_BIT) != 0) | depleted
+        if per_env > 1:
+            flagged = flagged.reshape(count, per_env).any(axis=1)
+        by_env: dict[int, list[CollisionEvent]] = {}
         for event in collisions:
-            by_env[event.vehicle // self.per_env].append(event)
-        results: list[StepResult | None] = []
-        for env, task in enumerate(self.tasks):
-            if not active[env]:
-                results.append(None)
-                continue
-            self.time_s[env] += step_s
-            first = env * self.per_env
-            states = self.states_of(env)
-            events = tuple(_local(event, first) for event in by_env[env])
-            verdict = task.evaluate(self.time_s[env], states, events, self._windows[env])
-            own_status = status[first : first + self.per_env]
-            by_vehicle = None
-            if events:
-                by_vehicle = [[] for _ in range(self.per_env)]
-                for event in events:
-                    by_vehicle[event.vehicle].append(event)
-            if events or flagged_envs[env]:
-                outcomes = vehicle_outcomes(
-                    states.rows, by_vehicle, own_status, depleted_list[first : first + self.per_env],
-                    self._low[first].tolist(), self._high[first].tolist(),
-                )
-            else:  # nothing happened to this env's vehicles: what vehicle_outcomes gives, without its work
-                outcomes = [None] * self.per_env
-            outcome, terminated, truncated = episode_outcome(outcomes, verdict.success, self.time_s[env], self.time_limit_s)
-            results.append(StepResult(states, events, by_vehicle, verdict, outcomes, outcome, terminated, truncated, own_status))
-        return results
+            by_env.setdefault(event.vehicle // per_env, []).append(event)
+        quiet = active & ~flagged
+        if by_env:
+            quiet[list(by_env)] = False
+        verdicts = self.batch.evaluate(time_s, packed, quiet)
+        # An env with no vehicle outcome: episode_outcome's rule, success else the time limit.
+        decided = verdicts.decided
+        terminated = decided & verdicts.success
+        truncated = decided & ~terminated & (time_s >= self.time_limit_s - TIME_LIMIT_SLACK_S)
+        outcomes: list[Outcome | None] = [None] * count
+        if terminated.any() or truncated.any():
+            for env in terminated.nonzero()[0].tolist():
+                outcomes[env] = Outcome.SUCCESS
+            for env in truncated.nonzero()[0].tolist():
+                outcomes[env] = Outcome.TIME_LIMIT
+        results: dict[int, StepResult] = {}
+        alone = (active & ~decided).nonzero()[0].tolist()
+        if alone:
+            context = (status_words.tolist(), depleted.tolist(), time_s.tolist())
+            for env in alone:
+                result = results[env] = self._judge(env, by_env.get(env, ()), bool(flagged[env]), *context)
+                verdicts.put(env, result.verdict)
+                outcomes[env], terminated[env], truncated[env] = result.outcome, result.terminated, result.truncated
+        return VectorStep(verdicts, terminated, truncated, outcomes, results)
 
-    def completion(self, env: int, result: StepResult) -> tuple[float, list[float]] | None:
+    def _judge(
+        self, env: int, events: Sequence[CollisionEvent], flagged: bool, status: list[int], depleted: list[bool],
+        time_s: list[float],
+    ) -> StepResult:
+        """Env ``env``'s step judged by its own task, as :class:`FlightCore` judges one: its (stack-numbered)
+        contact ``events``, whether a vehicle outcome is ``flagged``, and every vehicle's status word, battery
+        latch and every env's clock."""
+        first, per_env = env * self.per_env, self.per_env
+        states = self.states_of(env)
+        events = tuple(_local(event, first) for event in events)
+        verdict = self.tasks[env].evaluate(time_s[env], states, events, self._windows[env])
+        own_status = status[first : first + per_env]
+        by_vehicle = None
+        if events:
+            by_vehicle = [[] for _ in range(per_env)]
+            for event in events:
+                by_vehicle[event.vehicle].append(event)
+        if events or flagged:
+            vehicles = vehicle_outcomes(
+                states.rows, by_vehicle, own_status, depleted[first : first + per_env],
+                self._low[first].tolist(), self._high[first].tolist(),
+            )
+        else:  # nothing happened to this env's vehicles: what vehicle_outcomes gives, without its work
+            vehicles = [None] * per_env
+        outcome, terminated, truncated = episode_outcome(vehicles, verdict.success, time_s[env], self.time_limit_s)
+        return StepResult(states, events, by_vehicle, verdict, vehicles, outcome, terminated, truncated, own_status)
+
+    def completion(self, env: int, verdict: Verdict | None) -> tuple[float, list[float]]:
         """On env ``env``'s successful step, its time (s since reset) and each of its vehicles' energy (Wh) at
-        the completion tick."""
-        if result.outcome is not Outcome.SUCCESS:
-            return None
-        return self._windows[env].completion(result.verdict.completion_tick, self.time_s[env])
+        the completion tick of its ``verdict`` (None: a verdict of the batch, complete at the step's last tick)."""
+        tick = None if verdict is None else verdict.completion_tick
+        return self._windows[env].completion(tick, float(self.time_s[env]))
 
 
 def _local(event: CollisionEvent, first: int) -> CollisionEvent:

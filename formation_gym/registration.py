@@ -11,6 +11,9 @@ Both are tables of strings, so registering imports nothing heavy (no pybullet).
 * Formation ids: ``formation_gym.make_parallel("formation_gym/FormationSwap-v0", num_agents=4)``, or
   :func:`make_aec` for PettingZoo's AEC form. PettingZoo's module convention stays beside them
   (``formation_swap_v0.parallel_env()``); :data:`FORMATION_ENVS` names each id's module.
+  ``formation_gym.make_parallel_vec(id, num_envs=M, **kwargs)`` gives the formation vector env
+  (:mod:`formation_gym.envs.formation.vector`): M envs flown as one batch of agents x envs, for
+  parameter-shared training.
 """
 
 from __future__ import annotations
@@ -53,6 +56,8 @@ FORMATION_ENVS: dict[str, str] = {
 
 #: The package holding the formation modules.
 FORMATION_PACKAGE = "formation_gym.envs.formation"
+#: The module of the formation vector env (:func:`make_parallel_vec`).
+FORMATION_VECTOR_MODULE = f"{FORMATION_PACKAGE}.vector"
 
 
 def register_envs() -> None:
@@ -87,6 +92,21 @@ def make_parallel(env_id: str, **kwargs: Any) -> Any:
         UnknownEnvError: ``env_id`` is not registered (the reason lists the ids).
     """
     return _formation_module(env_id).parallel_env(**kwargs)
+
+
+def make_parallel_vec(env_id: str, num_envs: int = 1, **kwargs: Any) -> Any:
+    """M = ``num_envs`` copies of the formation env ``env_id`` (or a formation module's name) flown as one batch of
+    agents x envs: a Gymnasium VectorEnv of M n rows
+    (:class:`~formation_gym.envs.formation.vector.FormationVectorEnv`; keyword arguments as the env's, plus
+    ``autoreset_mode``; analytic backend).
+
+    Raises:
+        UnknownEnvError: ``env_id`` is not registered (the reason lists the ids).
+        ConfigError: A bad count or argument, or ``backend="pybullet"`` (the vector env's docstring says why).
+    """
+    module = _formation_module(env_id)
+    vector = importlib.import_module(FORMATION_VECTOR_MODULE)  # by name, as the ids' modules: the root imports no env
+    return vector.FormationVectorEnv(module.raw_env, num_envs, **kwargs)
 
 
 def make_aec(env_id: str, **kwargs: Any) -> Any:

@@ -94,6 +94,7 @@ class EnergyMeter:
         self._addresses = tuple(kernel.address(array) for array in (self._new_power, self._power, self._energy_j))
         self._kernel = kernel.load_kernel()
         self._work = np.zeros((kernel.ROWS, 4 * self.num_vehicles))
+        self._group_work: list[np.ndarray] = []  # the work rows of group_kernel_meters' meters
         battery_state = (self.battery.soc, self.battery.voltage, self.battery.current, self.battery.depleted)
         self.kernel_meter = kernel.MeterStruct(
             ctypes.addressof(model.power_kernel.params), ctypes.addressof(self.battery.kernel_params),
@@ -104,6 +105,27 @@ class EnergyMeter:
         """The meter as the kernel sees it (``fge_meter``): the world's C tick loop accounts ticks through it."""
         self._kernel_meter_ref = ctypes.byref(self.kernel_meter)
         self.ticks = 0
+
+    def group_kernel_meters(self, group_size: int) -> list[kernel.MeterStruct]:
+        """:attr:`kernel_meter` split into vehicle groups of ``group_size`` (which divides N): one ``fge_meter`` per
+        group over its vehicles' entries of the same arrays, each with its own work rows. The tick loop accounts
+        each group alone with them (the envs of a vector env), so whatever the power model decides for a whole
+        fleet (the Glauert iteration runs for every rotor once one is edgewise) is decided per group, as by a meter
+        of that group alone. Keep the meter alive while they are used."""
+        base = self.kernel_meter
+        per_vehicle = ("new_power", "power", "energy_j", "soc", "voltage", "current", "depleted")
+        sizes = {name: 1 if name == "depleted" else 8 for name in per_vehicle}  # bytes per entry (bool or float64)
+        meters = []
+        for first in range(0, self.num_vehicles, group_size):
+            work = np.zeros((kernel.ROWS, 4 * group_size))
+            self._group_work.append(work)
+            meter = kernel.MeterStruct(
+                base.power_params, base.battery_params, group_size, base.dt, base.thrust_column, base.speed_column,
+                base.air_column, base.row_stride, work.ctypes.data,
+                *(getattr(base, name) + first * sizes[name] for name in per_vehicle),
+            )
+            meters.append(meter)
+        return meters
 
     def reset(self, soc: float = 1.0, vehicles: Sequence[int] | None = None) -> None:
         """Start a new episode: energy 0, power 0 (mean power too), batteries at ``soc``; for every vehicle, or

@@ -43,8 +43,8 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from formation_gym.envs.arguments import bind_task, describe_options, flight_options
-from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, CoreView, FlightCore, enum_option, number_in
-from formation_gym.envs.formation.observations import FormationLayout, FormationObservations, NeighbourMode
+from formation_gym.envs.core import DEFAULT_AGENT_HZ, RENDER_MODES, CoreView, FlightCore, StepResult, enum_option, number_in
+from formation_gym.envs.formation.observations import FormationLayout, FormationObservations, FormationWriter, NeighbourMode
 from formation_gym.envs.formation.tasks import FormationTask, TaskView
 from formation_gym.envs.observations import ObservationInputs
 from formation_gym.envs.pickling import ConstructorArguments
@@ -55,6 +55,25 @@ from formation_gym.errors import ConfigError
 
 #: Own outcomes that cost an agent the collision penalty.
 PENALISED = (Outcome.COLLISION, Outcome.CRASH)
+
+
+def check_team_options(
+    observation_mode: NeighbourMode | str, team_weight: object, collision_penalty: object, max_cycles: object
+) -> NeighbourMode:
+    """The neighbour mode of :class:`FormationEnv`'s own keywords, once they are checked (its card's ranges).
+
+    Raises:
+        ConfigError: An unknown mode, ``team_weight`` outside [0, 1], a negative or infinite ``collision_penalty``
+            or ``max_cycles`` neither None nor an integer >= 1, naming it.
+    """
+    mode = enum_option(NeighbourMode, "observation_mode", observation_mode)
+    if not number_in(team_weight, 0.0, 1.0):
+        raise ConfigError("team_weight", team_weight, "must be a number in [0, 1]")
+    if not number_in(collision_penalty, 0.0, np.inf):
+        raise ConfigError("collision_penalty", collision_penalty, "must be a finite number >= 0")
+    if max_cycles is not None and (isinstance(max_cycles, bool) or not isinstance(max_cycles, int) or max_cycles < 1):
+        raise ConfigError("max_cycles", max_cycles, "must be an integer number of steps >= 1, or None")
+    return mode
 
 
 class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
@@ -102,13 +121,7 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
             "observation_mode": observation_mode, "neighbours": neighbours, "comm_range_m": comm_range_m,
             "team_weight": team_weight, "collision_penalty": collision_penalty, "max_cycles": max_cycles, **options,
         })
-        mode = enum_option(NeighbourMode, "observation_mode", observation_mode)
-        if not number_in(team_weight, 0.0, 1.0):
-            raise ConfigError("team_weight", team_weight, "must be a number in [0, 1]")
-        if not number_in(collision_penalty, 0.0, np.inf):
-            raise ConfigError("collision_penalty", collision_penalty, "must be a finite number >= 0")
-        if max_cycles is not None and (isinstance(max_cycles, bool) or not isinstance(max_cycles, int) or max_cycles < 1):
-            raise ConfigError("max_cycles", max_cycles, "must be an integer number of steps >= 1, or None")
+        mode = check_team_options(observation_mode, team_weight, collision_penalty, max_cycles)
         core = FlightCore(task, flight_options(type(self).__name__, options), DEFAULT_FORMATION_EFFECTS)
         self.view_core(core)
         core.max_steps = max_cycles
@@ -126,8 +139,7 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
         self.observation_spaces = {agent: observation_space for agent in self.possible_agents}
         self.action_spaces = {agent: action_space for agent in self.possible_agents}
         self._np_random: np.random.Generator | None = None
-        self._episode_min_separation = np.inf
-        self._view: TaskView | None = None
+        self._readout = TeamReadout(task, self.writer, self.team_weight, self.collision_penalty)
 
     @property
     def current_view(self) -> TaskView:
@@ -139,9 +151,10 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
             gymnasium.error.ResetNeeded: Before the first reset.
         """
         self.core.require_open("current_view")
-        if self._view is None:
+        view = self._readout.view
+        if view is None:
             raise gym.error.ResetNeeded("call reset() first")
-        return self._view
+        return view
 
     # ------------------------------------------------------------------ PettingZoo API
     @property
@@ -158,15 +171,11 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
         states = self.core.reset(self.np_random)
         self.agents = list(self.possible_agents)
         self._live = set(self.agents)
-        self._episode_min_separation = self.stack.world.min_separation_m
-        self._view = self.task.view(0.0, states)
-        count = len(self.agents)
-        observed = self._observations(states)
-        infos = self._infos(
-            observed, [()] * count, [None] * count, None, progress=0.0, success=False,
-            task_reward=[0.0] * count, step_min_separation=self._episode_min_separation, status=self.stack.status.tolist(),
+        meter = self.stack.meter
+        observations, infos = self._readout.start(
+            states, meter.soc, meter.infos(), self.stack.world.min_separation_m, self.stack.status.tolist()
         )
-        return dict(zip(self.agents, observed.matrix)), infos
+        return dict(zip(self.agents, observations)), dict(zip(self.agents, infos))
 
     def step(self, actions: dict[str, np.ndarray]) -> tuple[dict, dict, dict, dict, dict]:
         core = self.core
@@ -174,24 +183,14 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
             core.require_running()
         self._deliver(actions)
         result = core.advance()
-        step_min_separation = self.stack.run_min_separation_m
-        states, verdict, own = result.states, result.verdict, result.outcomes
-        self._view = self.task.view(core.time_s, states)
-        count = len(self.agents)
-        per_agent = result.by_vehicle or [[] for _ in range(count)]
-        task_rewards = verdict.reward.tolist() if isinstance(verdict.reward, np.ndarray) else [float(value) for value in verdict.reward]
-        keep, shared, penalty = 1.0 - self.team_weight, self.team_weight * (sum(task_rewards) / count), self.collision_penalty
-        reward = [keep * value + shared - penalty * (outcome in PENALISED) for value, outcome in zip(task_rewards, own)]
-        self._episode_min_separation = min(self._episode_min_separation, step_min_separation)
-        observed = self._observations(states)
-        infos = self._infos(
-            observed, per_agent, own, result.outcome, progress=verdict.progress, success=verdict.success,
-            task_reward=task_rewards, step_min_separation=step_min_separation, status=result.status,
-            completion=core.completion(result),
+        meter = self.stack.meter
+        matrix, reward, agent_infos = self._readout.advance(
+            result, core.time_s, meter.soc, meter.infos(), self.stack.run_min_separation_m, core.completion(result)
         )
         agents = self.agents
-        observations = dict(zip(agents, observed.matrix))
+        observations = dict(zip(agents, matrix))
         rewards = dict(zip(agents, reward))
+        infos = dict(zip(agents, agent_infos))
         terminations = dict.fromkeys(agents, result.terminated)
         truncations = dict.fromkeys(agents, result.truncated)
         if not core.running:
@@ -254,41 +253,114 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
             raise
 
     def _observations(self, states: VehicleStates) -> FormationObservations:
-        """The agents' observations, with their nearest-neighbour and target distances."""
-        view = self._view
+        """The agents' observations of ``states``, with their nearest-neighbour and target distances."""
+        return self._readout.observe(states, self.stack.meter.soc)
+
+
+describe_options(FormationEnv.__init__)
+
+
+class TeamReadout:
+    """What a formation env shows the agents of one team after each reset and agent step (module docstring): the
+    task's view, the observations (with each agent's nearest-neighbour and target distances), the reward mix and
+    each agent's ``info``, from the core's results. :class:`FormationEnv` keeps one, the formation vector env
+    (:mod:`~formation_gym.envs.formation.vector`) one per env, so both show a team alike, bit for bit.
+
+    Args:
+        task: The team's task.
+        writer: Its observation writer.
+        team_weight: w, the weight of the team mean in each agent's reward.
+        collision_penalty: P, subtracted from an agent that collides or crashes.
+    """
+
+    def __init__(
+        self, task: FormationTask, writer: FormationWriter, team_weight: float, collision_penalty: float
+    ) -> None:
+        self.task, self.writer = task, writer
+        self.team_weight, self.collision_penalty = team_weight, collision_penalty
+        self.view: TaskView | None = None
+        """What the task shows the agents for the coming step (None before the first reset)."""
+        self.episode_min_separation = math.inf
+        """Least distance between two of the team's vehicle centres since the reset, m."""
+
+    def start(
+        self, states: VehicleStates, soc: np.ndarray, energy: list[dict[str, Any]], min_separation_m: float,
+        status: list[int],
+    ) -> tuple[np.ndarray, list[dict[str, Any]]]:
+        """After a reset to ``states``: the (N, size) observations and the N agents' infos, from the batteries'
+        (N,) ``soc``, the meter's N ``energy`` entries (dicts the infos are built in), the least centre distance
+        ``min_separation_m`` (m) and the N firmware ``status`` words."""
+        self.episode_min_separation = min_separation_m
+        self.view = self.task.view(0.0, states)
+        count = self.task.num_agents
+        observed = self.observe(states, soc)
+        infos = self.infos(
+            observed, energy, [()] * count, [None] * count, None, time_s=0.0, progress=0.0, success=False,
+            task_reward=[0.0] * count, step_min_separation=min_separation_m, status=status,
+        )
+        return observed.matrix, infos
+
+    def advance(
+        self, result: StepResult, time_s: float, soc: np.ndarray, energy: list[dict[str, Any]],
+        step_min_separation: float, completion: tuple[float, list[float]] | None,
+    ) -> tuple[np.ndarray, list[float], list[dict[str, Any]]]:
+        """After the agent step ``result`` ending ``time_s`` s after the reset: the (N, size) observations, the N
+        rewards and the N agents' infos, from ``soc`` and ``energy`` as in :meth:`start`, the step's least centre
+        distance (m) and the team's ``completion`` (time s, each agent's energy Wh) on success."""
+        states, verdict, own = result.states, result.verdict, result.outcomes
+        self.view = self.task.view(time_s, states)
+        count = self.task.num_agents
+        per_agent = result.by_vehicle or [[] for _ in range(count)]
+        task_rewards = verdict.reward.tolist() if isinstance(verdict.reward, np.ndarray) else [float(value) for value in verdict.reward]
+        keep, shared, penalty = 1.0 - self.team_weight, self.team_weight * (sum(task_rewards) / count), self.collision_penalty
+        reward = [keep * value + shared - penalty * (outcome in PENALISED) for value, outcome in zip(task_rewards, own)]
+        self.episode_min_separation = min(self.episode_min_separation, step_min_separation)
+        observed = self.observe(states, soc)
+        infos = self.infos(
+            observed, energy, per_agent, own, result.outcome, time_s=time_s, progress=verdict.progress,
+            success=verdict.success, task_reward=task_rewards, step_min_separation=step_min_separation,
+            status=result.status, completion=completion,
+        )
+        return observed.matrix, reward, infos
+
+    def observe(self, states: VehicleStates, soc: np.ndarray) -> FormationObservations:
+        """The agents' observations of ``states`` (batteries at ``soc``), with their nearest-neighbour and target
+        distances."""
+        view = self.view
         assert view is not None
-        inputs = ObservationInputs(states.packed, view.target_position, view.target_velocity, self.stack.meter.soc, self.task.origin)
+        inputs = ObservationInputs(states.packed, view.target_position, view.target_velocity, soc, self.task.origin)
         return self.writer.build(inputs, view.features)
 
-    def _infos(
+    def infos(
         self,
         observed: FormationObservations,
+        energy: list[dict[str, Any]],
         collisions: list,
         own: list[Outcome | None],
         team: Outcome | None,
         *,
+        time_s: float,
         progress: float,
         success: bool,
         task_reward: list[float],
         step_min_separation: float,
         status: list[int],
         completion: tuple[float, list[float]] | None = None,
-    ) -> dict[str, dict[str, Any]]:
-        view = self._view
+    ) -> list[dict[str, Any]]:
+        """The N agents' infos (module docstring), built in the meter's ``energy`` dicts."""
+        view = self.view
         assert view is not None
         metrics = [
             (name, values if isinstance(values, list) else np.asarray(values, dtype=float).tolist())
             for name, values in view.metrics.items()
         ]
         episode_outcome = None if team is None else team.value
-        episode_min_separation = float(self._episode_min_separation)
-        time_s = self.core.time_s
+        episode_min_separation = float(self.episode_min_separation)
         nearest, tracking_errors = observed.nearest_neighbour_m, observed.tracking_error_m
         if completion is not None:
             completed_s, completed_wh = completion
             team_wh = math.fsum(completed_wh)
-        infos = {}
-        for i, (agent, info) in enumerate(zip(self.agents, self.stack.meter.infos())):
+        for i, info in enumerate(energy):
             events = collisions[i]
             outcome = own[i]
             info["time_s"] = time_s
@@ -309,11 +381,7 @@ class FormationEnv(ConstructorArguments, CoreView, ParallelEnv):
             }
             for name, values in metrics:
                 info[name] = values[i]
-            infos[agent] = info
-        return infos
-
-
-describe_options(FormationEnv.__init__)
+        return energy
 
 
 def module_functions(raw_env: type[FormationEnv]) -> tuple[Callable[..., AECEnv], Callable[..., FormationEnv]]:

@@ -72,6 +72,9 @@ class SingleUAVEnv(ConstructorArguments, CoreView, gym.Env):
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": DEFAULT_AGENT_HZ}
+    # The spec gym.make gave (see :attr:`spec`): a class default, never ``self.__dict__`` lookups, because
+    # reading an instance's ``__dict__`` makes CPython give up its fast attribute access on that instance.
+    _spec: EnvSpec | None = None
 
     #: The task class a bound env class builds from its arguments (None: the env takes a task).
     task_class: ClassVar[type[SingleTask] | None] = None
@@ -98,7 +101,7 @@ class SingleUAVEnv(ConstructorArguments, CoreView, gym.Env):
         """The spec ``gym.make`` gave this env (None for an env made directly), its ``max_episode_steps`` the
         env's horizon (:attr:`FlightCore.horizon_steps <formation_gym.envs.core.FlightCore.horizon_steps>`):
         the env truncates itself there, so no TimeLimit wrapper is needed to tell a user or a library."""
-        return self.__dict__.get("_spec")
+        return self._spec
 
     @spec.setter
     def spec(self, value: EnvSpec | None) -> None:

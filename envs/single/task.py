@@ -4,6 +4,15 @@ A :class:`SingleTask` is a :class:`~formation_gym.envs.task.Task` of one
 vehicle; :class:`~formation_gym.envs.single.env.SingleUAVEnv` flies it on the
 env core and shows the agent :meth:`SingleTask.target`. Its
 :meth:`~formation_gym.envs.task.Task.evaluate` returns a :class:`TaskStep`.
+
+A native vector env (:mod:`formation_gym.envs.single.vector`) judges its M
+alike tasks through their kind's :attr:`SingleTask.batch_class`, a
+:class:`TaskBatch`: one pass over (M,) arrays for the envs to which nothing
+happened, bit for bit what each task's own :meth:`~SingleTask.evaluate` and
+:meth:`~SingleTask.target` give (the formulas below take floats or arrays
+alike; the transcendental functions are always the math module's, whose bits
+NumPy's vectorised ones need not share). An env the batch cannot decide is
+judged by its own task.
 """
 
 from __future__ import annotations
@@ -11,14 +20,17 @@ from __future__ import annotations
 import abc
 import dataclasses
 import math
-from collections.abc import Sequence
-from typing import NamedTuple
+from collections.abc import Callable, Sequence
+from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
 from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TickTrace
 from formation_gym.envs.world import CollisionEvent, VehicleStates
+
+#: A float, or an array of floats (the formulas of this module take either).
+Real = TypeVar("Real", float, np.ndarray)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,38 +61,149 @@ class TaskStep(NamedTuple):
     completion_tick: int | None = None
 
 
-def tracking_reward(error_m: float, yaw_error_rad: float) -> float:
-    """exp(-||e_p||) + 0.2 exp(-|e_psi|) - 0.2: 1 on target, about -0.2 far away (per agent step)."""
-    return math.exp(-error_m) + 0.2 * math.exp(-abs(yaw_error_rad)) - 0.2
+def each(function: Callable[..., float], *columns: np.ndarray) -> np.ndarray:
+    """``function`` (a math-module function) applied to the elements of the (K,) arrays ``columns`` one by one,
+    as a (K,) float array: the bits the scalar code gets."""
+    return np.fromiter(map(function, *(column.tolist() for column in columns)), dtype=float, count=len(columns[0]))
+
+
+def exp_each(values: np.ndarray) -> np.ndarray:
+    """:func:`math.exp` of each element."""
+    return each(math.exp, values)
+
+
+def tracking_reward(error_m: Real, yaw_error_rad: Real, exp: Callable[[Real], Real] = math.exp) -> Real:
+    """exp(-||e_p||) + 0.2 exp(-|e_psi|) - 0.2: 1 on target, about -0.2 far away (per agent step); of arrays with
+    ``exp=exp_each``."""
+    return exp(-error_m) + 0.2 * exp(-abs(yaw_error_rad)) - 0.2
+
+
+def heading_arguments(x: Real, y: Real, z: Real, w: Real) -> tuple[Real, Real]:
+    """The (y, x) arguments of the atan2 that is :func:`heading`, from the components of body-to-world quaternions."""
+    return 2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)
 
 
 def heading(quaternion: Sequence[float]) -> float:
     """Heading of the body x axis projected on the world xy plane, rad, from a body-to-world quaternion
     [x, y, z, w] given as Python floats (a row of ``VehicleStates.rows``)."""
-    x, y, z, w = quaternion
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return math.atan2(*heading_arguments(*quaternion))
 
 
-def wrap_angle(angle: float) -> float:
-    """Angle wrapped to (-pi, pi], rad."""
+def headings(quaternions: np.ndarray) -> np.ndarray:
+    """(K,) :func:`heading` of each of (K, 4) quaternion rows [x, y, z, w], rad."""
+    return each(math.atan2, *heading_arguments(*quaternions.T))
+
+
+def wrap_angle(angle: Real) -> Real:
+    """Angle wrapped to (-pi, pi], rad (NumPy's ``%`` on arrays is Python's on floats, bit for bit)."""
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
-def norm(vector: Sequence[float]) -> float:
+def norm(vector: Sequence[Real], sqrt: Callable[[Real], Real] = math.sqrt) -> Real:
     """Euclidean norm of a 3-vector: sqrt(x^2 + y^2 + z^2) summed in that order, on every CPU. (It gives the
     bits ``np.linalg.norm`` gives on an AVX2 CPU; that one calls the BLAS dot product, whose kernel, and so
-    its last bit, is chosen for the CPU at run time.)"""
+    its last bit, is chosen for the CPU at run time.) Of three (K,) component arrays with ``sqrt=np.sqrt``
+    (correctly rounded, as math.sqrt)."""
     x, y, z = vector[0], vector[1], vector[2]
-    return math.sqrt(x * x + y * y + z * z)
+    return sqrt(x * x + y * y + z * z)
 
 
-def distance(a: Sequence[float], b: Sequence[float]) -> float:
+def distance(a: Sequence[Real], b: Sequence[Real], sqrt: Callable[[Real], Real] = math.sqrt) -> Real:
     """Euclidean distance between two 3-vectors, m, as :func:`norm` of a - b."""
-    return norm((a[0] - b[0], a[1] - b[1], a[2] - b[2]))
+    return norm((a[0] - b[0], a[1] - b[1], a[2] - b[2]), sqrt)
+
+
+def distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(K,) :func:`distance` between the rows of two (K, 3) arrays (or one (3,) row and K rows), m."""
+    return distance(a.T, b.T, np.sqrt)
+
+
+@dataclasses.dataclass
+class StepBatch:
+    """The verdicts of M envs' tasks on one agent step: the fields of :class:`TaskStep` as (M,) arrays over the
+    envs, and which envs they decide (an env not decided reads 0 / False until :meth:`put`).
+
+    Attributes:
+        reward: Each env's reward.
+        success: Its task is complete.
+        progress: Fraction of its task done, in [0, 1].
+        tracking_error_m: Its distance from its target, m.
+        decided: (M,) bool: the envs the batch judged; the others are judged one by one.
+    """
+
+    reward: np.ndarray
+    success: np.ndarray
+    progress: np.ndarray
+    tracking_error_m: np.ndarray
+    decided: np.ndarray
+
+    @classmethod
+    def undecided(cls, count: int) -> StepBatch:
+        """No env decided yet."""
+        flags = np.zeros(count, dtype=bool)
+        return cls(np.zeros(count), flags, np.zeros(count), np.zeros(count), flags.copy())
+
+    def decide(self, envs: np.ndarray, reward: np.ndarray, progress: np.ndarray, tracking_error_m: np.ndarray) -> None:
+        """Record the verdicts of the (K,) ``envs`` (indices) on a step none of them completed."""
+        self.reward[envs] = reward
+        self.progress[envs] = progress
+        self.tracking_error_m[envs] = tracking_error_m
+        self.decided[envs] = True
+
+    def put(self, env: int, verdict: TaskStep) -> None:
+        """Record env ``env``'s verdict, judged by its own task."""
+        self.reward[env] = verdict.reward
+        self.success[env] = verdict.success
+        self.progress[env] = verdict.progress
+        self.tracking_error_m[env] = verdict.tracking_error_m
+
+
+class TaskBatch:
+    """M alike tasks of one kind (the same class and arguments; a vector env's), judged and targeted at once.
+
+    This base decides no env (each is judged by its own :meth:`SingleTask.evaluate`) and asks each task for its
+    target. A task kind with a batched verdict subclasses it (its :attr:`SingleTask.batch_class`): its
+    :meth:`evaluate` decides the envs it can, giving each, and leaving each task in, exactly what the task's own
+    evaluate would, and leaves the others (a step that may reach a point or complete the task) untouched.
+
+    Args:
+        tasks: The M tasks, env by env.
+    """
+
+    def __init__(self, tasks: Sequence[SingleTask]) -> None:
+        self.tasks = list(tasks)
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+        """The verdicts of envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) after an
+        agent step, at ``time_s`` ((M,) s since each env's reset), from ``packed`` ((M, 24) each env's vehicle
+        state row at the step's end, as ``VehicleStates.packed``)."""
+        return StepBatch.undecided(len(self.tasks))
+
+    def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
+        """(M, 3) target positions, m, and velocities, m/s (world ENU): each task's :meth:`SingleTask.target` at its
+        env's ``time_s`` given ``states`` (the M envs' vehicles, one row each)."""
+        targets = [
+            task.target(time, VehicleStates.adopt(states.time, states.packed[env : env + 1]))
+            for env, (task, time) in enumerate(zip(self.tasks, time_s.tolist()))
+        ]
+        return np.array([target.position for target in targets]), np.array([target.velocity for target in targets])
 
 
 class SingleTask(Task):
-    """One mission for one vehicle (N = 1); the time limit defaults to 20 s."""
+    """One mission for one vehicle (N = 1); the time limit defaults to 20 s.
+
+    Attributes:
+        batch_class: How a vector env judges M of these at once (:class:`TaskBatch`). A subclass that
+            overrides :meth:`evaluate` or :meth:`target` falls back to the base (each env judged on its own)
+            unless it names its own.
+    """
+
+    batch_class: ClassVar[type[TaskBatch]] = TaskBatch
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "batch_class" not in cls.__dict__ and ("evaluate" in cls.__dict__ or "target" in cls.__dict__):
+            cls.batch_class = TaskBatch
 
     @abc.abstractmethod
     def target(self, time_s: float, states: VehicleStates) -> Target:

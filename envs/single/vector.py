@@ -2,9 +2,11 @@
 
 One :class:`~formation_gym.envs.vector_core.VectorCore` holds the M vehicles in
 one flight stack; a step is one action write, one call into the C tick loop for
-all M vehicles and one observation build for all M rows, then each env's task
-verdict (its reward and success) in Python. Each env flies bit for bit as the
-single env made with the same arguments and seed.
+all M vehicles, the task verdicts of the envs to which nothing happened in one
+pass over arrays (the task kind's :class:`~formation_gym.envs.single.task.TaskBatch`;
+the other envs are judged by their own tasks), their targets at once and one
+observation build for all M rows. Each env flies bit for bit as the single env
+made with the same arguments and seed.
 
 Gymnasium 1.x semantics: ``reset(seed=s)`` seeds env i with ``s + i`` (a list
 seeds each env), observations, rewards, terminations and truncations are
@@ -28,15 +30,24 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from formation_gym.envs.arguments import flight_options, split_task_arguments
-from formation_gym.envs.core import StepResult
 from formation_gym.envs.energy.meter import INFO_KEYS
 from formation_gym.envs.observations import ObservationInputs, ObservationLayout
-from formation_gym.envs.outcome import collision_info, is_collision, on_ground
+from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.single.task import SingleTask, Target, distance
-from formation_gym.envs.vector_core import VectorCore
+from formation_gym.envs.single.task import SingleTask, StepBatch, distances
+from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
+from formation_gym.envs.vector_core import VectorCore, VectorStep
 from formation_gym.envs.world import DEFAULT_EFFECTS
 from formation_gym.errors import ConfigError
+
+
+#: The keys of ``info`` after the energy entries (:data:`~formation_gym.envs.energy.meter.INFO_KEYS`), in order.
+STEP_INFO_KEYS = (
+    "time_s", "collisions", "on_ground", "progress", "tracking_error_m", "is_success", "outcome", "firmware_status",
+    "completion",
+)
+#: The mask key ``"_" + key`` of every ``info`` key.
+MASK_KEYS = tuple(f"_{key}" for key in (*INFO_KEYS, *STEP_INFO_KEYS))
 
 
 class SingleUAVVectorEnv(VectorEnv):
@@ -59,14 +70,8 @@ class SingleUAVVectorEnv(VectorEnv):
         self, env_class: type[SingleUAVEnv], num_envs: int, *, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **kwargs: Any,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise ConfigError("num_envs", num_envs, "must be an integer >= 1")
-        try:
-            mode = AutoresetMode(autoreset_mode)
-        except ValueError:
-            raise ConfigError("autoreset_mode", autoreset_mode, "must be NextStep or SameStep") from None
-        if mode is AutoresetMode.DISABLED:
-            raise ConfigError("autoreset_mode", autoreset_mode, "must be NextStep or SameStep")
+        num_envs = env_count(num_envs)
+        mode = autoreset_option(autoreset_mode)
         for field in ("render_mode", "dict_observation"):
             if kwargs.get(field) not in (None, False):
                 raise ConfigError(field, kwargs[field], "is not offered by the vector env (make single envs for it)")
@@ -76,7 +81,8 @@ class SingleUAVVectorEnv(VectorEnv):
             raise ConfigError("env_class", env_class.__name__, "must be an env class bound to a task class")
         task_kwargs, options = split_task_arguments(task_class, kwargs)
         tasks: list[SingleTask] = [task_class(**task_kwargs) for _ in range(num_envs)]
-        self.core = core = VectorCore(tasks, flight_options(env_class.__name__, options), DEFAULT_EFFECTS)
+        self.batch = task_class.batch_class(tasks)
+        self.core = core = VectorCore(tasks, flight_options(env_class.__name__, options), DEFAULT_EFFECTS, self.batch)
         self.num_envs = num_envs
         self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": core.agent_hz}
         self.autoreset_mode = mode
@@ -88,8 +94,9 @@ class SingleUAVVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._generators: list[np.random.Generator | None] = [None] * num_envs
-        self._targets: list[Target | None] = [None] * num_envs
-        self._pending = [False] * num_envs
+        self._target_position = self._target_velocity = np.zeros((num_envs, 3))  # each env's target, world ENU m, m/s
+        self._pending = np.zeros(num_envs, dtype=bool)
+        """(M,) bool: the env's episode ended last step (NEXT_STEP: it starts again at the next)."""
         self._started = False
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
@@ -97,15 +104,15 @@ class SingleUAVVectorEnv(VectorEnv):
         self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         self.core.require_open("reset()")
-        seeds = _seeds(seed, self.num_envs)
+        seeds = env_seeds(seed, self.num_envs)
         for env in range(self.num_envs):
             if seeds[env] is not None or self._generators[env] is None:
                 self._generators[env], _ = seeding.np_random(seeds[env])
-            self._reset_env(env)
-        self._pending = [False] * self.num_envs
+            self.core.reset_env(env, self._generators[env])
+        self._pending = np.zeros(self.num_envs, dtype=bool)
         self._started = True
-        count = self.num_envs
-        infos = self._infos([None] * count, [self._reset_error(env) for env in range(count)])
+        self._update_targets()
+        infos = self._infos(None, self._reset_errors(np.arange(self.num_envs)))
         return self._observations(), infos
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -113,112 +120,93 @@ class SingleUAVVectorEnv(VectorEnv):
         core.require_open("step()")
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
-        active = [not pending for pending in self._pending]
+        starting = self._pending.nonzero()[0]  # NEXT_STEP: their episode ended last step; it starts again now
+        active = ~self._pending
         core.send(actions, active)
-        results = core.advance(active)
-        count = self.num_envs
-        rewards = np.zeros(count)
-        terminations = np.zeros(count, dtype=bool)
-        truncations = np.zeros(count, dtype=bool)
-        tracking = [0.0] * count
-        for env, result in enumerate(results):
-            if result is None:  # NEXT_STEP: the episode ended last step; it starts again now
-                self._reset_env(env)
-                tracking[env] = self._reset_error(env)
-                continue
-            self._targets[env] = self.core.tasks[env].target(core.time_s[env], result.states)
-            rewards[env] = result.verdict.reward
-            terminations[env], truncations[env] = result.terminated, result.truncated
-            tracking[env] = result.verdict.tracking_error_m
-        infos = self._infos(results, tracking)
-        ended = [env for env in range(count) if terminations[env] or truncations[env]]
-        self._pending = [False] * count
+        step = core.advance(active)
+        verdicts = step.verdicts
+        for env in starting.tolist():
+            core.reset_env(env, self._generators[env])
+        self._update_targets()
+        tracking = verdicts.tracking_error_m
+        if starting.size:
+            tracking[starting] = self._reset_errors(starting)
+        infos = self._infos(step, tracking)
+        rewards, terminations, truncations = verdicts.reward, step.terminated, step.truncated
+        ended = terminations | truncations
         if self.autoreset_mode is AutoresetMode.NEXT_STEP:
-            for env in ended:
-                self._pending[env] = True
+            self._pending = ended
             return self._observations(), rewards, terminations, truncations, infos
         observations = self._observations()
-        if ended:
-            final = observations.copy()
-            for env in ended:
-                self._reset_env(env)
+        if ended.any():
+            final = observations
+            ending = ended.nonzero()[0].tolist()
+            for env in ending:
+                core.reset_env(env, self._generators[env])
+            self._update_targets()
             observations = self._observations()
-            infos["final_obs"] = np.empty(count, dtype=object)  # one observation per ended env, None elsewhere
-            for env in ended:
+            infos["final_obs"] = np.empty(self.num_envs, dtype=object)  # one observation per ended env, None elsewhere
+            for env in ending:
                 infos["final_obs"][env] = final[env]
-            infos["_final_obs"] = np.array([env in ended for env in range(count)])
+            infos["_final_obs"] = ended
             infos["final_info"] = {key: value for key, value in infos.items() if not key.startswith(("final", "_final"))}
-            infos["_final_info"] = infos["_final_obs"].copy()
+            infos["_final_info"] = ended.copy()
         return observations, rewards, terminations, truncations, infos
 
     def close_extras(self, **kwargs: Any) -> None:
         self.core.close()
 
     # ------------------------------------------------------------------ internals
-    def _reset_env(self, env: int) -> None:
-        generator = self._generators[env]
-        assert generator is not None
-        self.core.reset_env(env, generator)
-        self._targets[env] = self.core.tasks[env].target(0.0, self.core.states_of(env))
+    def _update_targets(self) -> None:
+        """Each env's target now (its task's, at its time)."""
+        core = self.core
+        self._target_position, self._target_velocity = self.batch.targets(core.time_s, core.stack.states)
 
-    def _reset_error(self, env: int) -> float:
-        target = self._targets[env]
-        assert target is not None
-        return distance(target.position, self.core.states_of(env).rows[0])
+    def _reset_errors(self, envs: np.ndarray) -> np.ndarray:
+        """(K,) distances of the (K,) ``envs``' vehicles from their targets, m (just after their reset)."""
+        return distances(self._target_position[envs], self.core.stack.states.packed[envs, 0:3])
 
     def _observations(self) -> np.ndarray:
         core = self.core
-        targets = self._targets
-        positions = np.array([target.position for target in targets])  # type: ignore[union-attr]
-        velocities = np.array([target.velocity for target in targets])  # type: ignore[union-attr]
-        inputs = ObservationInputs(core.stack.states.packed, positions, velocities, core.stack.meter.soc, core.tasks[0].origin)
+        stack = core.stack
+        inputs = ObservationInputs(
+            stack.states.packed, self._target_position, self._target_velocity, stack.meter.soc, core.tasks[0].origin
+        )
         return self.writer.build(inputs)
 
-    def _infos(self, results: Sequence[StepResult | None], tracking: list[float]) -> dict[str, Any]:
-        """The step's (or reset's) ``info`` in the vector layout, the keys of the single env's info."""
+    def _infos(self, step: VectorStep | None, tracking: np.ndarray) -> dict[str, Any]:
+        """The step's (or reset's, ``step`` None) ``info`` in the vector layout, the keys of the single env's info;
+        ``tracking``: each env's tracking error, m."""
         core, count = self.core, self.num_envs
         meter = core.stack.meter
         energy = {"power_w": meter.power_w, "mean_power_w": meter.mean_power_w, "energy_wh": meter.energy_wh,
                   "soc": meter.soc, "voltage_v": meter.voltage_v, "current_a": meter.current_a, "depleted": meter.depleted}
         infos: dict[str, Any] = {key: np.array(energy[key], copy=True) for key in INFO_KEYS}
         collisions = np.empty(count, dtype=object)
+        collisions[:] = [[] for _ in range(count)]
         outcome = np.empty(count, dtype=object)
         completion = np.empty(count, dtype=object)
-        progress, success, grounded = np.zeros(count), np.zeros(count, dtype=bool), np.zeros(count, dtype=bool)
-        status = core.stack.status.astype(np.int64)
-        for env, result in enumerate(results):
-            collisions[env] = []
-            if result is None:
-                continue
-            events = result.collisions
-            collisions[env] = [collision_info(event) for event in events if is_collision(event)] if events else []
-            grounded[env] = on_ground(events, 0) if events else False
-            progress[env], success[env] = result.verdict.progress, result.verdict.success
-            outcome[env] = None if result.outcome is None else result.outcome.value
-            done = core.completion(env, result)
-            if done is not None:
-                completion[env] = {"time_s": done[0], "energy_wh": done[1][0]}
-        infos.update(
-            time_s=np.array(core.time_s), collisions=collisions, on_ground=grounded, progress=progress,
-            tracking_error_m=np.array(tracking), is_success=success, outcome=outcome, firmware_status=status,
-            completion=completion,
-        )
-        mask = np.ones(count, dtype=bool)
-        for key in list(infos):
-            infos[f"_{key}"] = mask
+        grounded = np.zeros(count, dtype=bool)
+        verdicts = StepBatch.undecided(count) if step is None else step.verdicts
+        if step is not None:
+            for env, result in step.results.items():  # the envs judged on their own: any contact events are theirs
+                events = result.collisions
+                if events:
+                    collisions[env] = [collision_info(event) for event in events if is_collision(event)]
+                    grounded[env] = on_ground(events, 0)
+            for env in (step.terminated | step.truncated).nonzero()[0].tolist():
+                ending = step.outcomes[env]
+                outcome[env] = ending.value
+                if ending is Outcome.SUCCESS:
+                    result = step.results.get(env)
+                    time_s, energy_wh = core.completion(env, None if result is None else result.verdict)
+                    completion[env] = {"time_s": time_s, "energy_wh": energy_wh[0]}
+        infos.update(zip(STEP_INFO_KEYS, (
+            core.time_s.copy(), collisions, grounded, verdicts.progress, tracking, verdicts.success, outcome,
+            core.stack.status.astype(np.int64), completion,
+        )))
+        infos.update(dict.fromkeys(MASK_KEYS, ~np.zeros(count, dtype=bool)))  # every env carries every key
         return infos
-
-
-def _seeds(seed: int | Sequence[int | None] | None, count: int) -> list[int | None]:
-    """Per-env seeds: ``seed + i`` for an int, the list as given, or None for each."""
-    if seed is None:
-        return [None] * count
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-        return [int(seed) + index for index in range(count)]
-    seeds = list(seed)
-    if len(seeds) != count:
-        raise ConfigError("seed", seed, f"must be an int, None, or a list of {count} seeds")
-    return seeds
 
 
 def vector_entry_point(env_class: type[SingleUAVEnv]):

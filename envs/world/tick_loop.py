@@ -63,7 +63,8 @@ class ContactScreen:
     """What the pybullet loop knows of the world to skip ``getContactPoints`` and the ground tests it cannot need.
 
     A substep in which no vehicle's bounding sphere reaches the ground, a box or (with vehicle contacts) another
-    sphere skips ``getContactPoints`` (no contact is possible); the others ask pybullet. With ``switch_ground_pairs``,
+    sphere of its vehicle group (:class:`TickLoop`'s ``group_size``) skips ``getContactPoints`` (no contact is
+    possible); the others ask pybullet. With ``switch_ground_pairs``,
     before each tick a vehicle whose sphere cannot reach the ground within the tick (at its current speed) has its
     ground pair switched off in pybullet's collision filter, so that Bullet skips testing it against the infinite
     plane; it is switched back on before the sphere can reach the ground. Every contact is still seen; see
@@ -74,7 +75,7 @@ class ContactScreen:
         ground: There is a ground plane at z = 0.
         boxes: The obstacles' axis-aligned bounds (K, 6) ``(x0, y0, z0, x1, y1, z1)``, m.
         switch_ground_pairs: Switch the ground pairs as above.
-        vehicle_contacts: Vehicles collide with each other.
+        vehicle_contacts: Vehicles of a group collide with each other.
     """
 
     def __init__(self, reach: float, ground: bool, boxes: np.ndarray, *, switch_ground_pairs: bool,
@@ -97,7 +98,15 @@ class TickLoop:
         state_every_substep: Read the bodies after every substep (effects read the state), not only the last.
         wind: ``(fgw_wind address or None for a constant wind, state, velocity)``, or ``None`` for no wind.
         tick_dt: The controller period, s.
+        measure_separation: ``run`` measures the least distance between vehicle centres of a group (off for
+            vehicles that do not see each other: O(N^2) per tick for nothing; it reports inf).
         screen: The pybullet contact screen (required on pybullet, unused on the analytic backend).
+        group_size: Vehicle groups of g vehicles (g divides N; None: one group of N): vehicles i and j touch, feel
+            each other's wakes and are measured for separation only when ``i // g == j // g`` (the vehicles of one
+            env of a vector env). On pybullet the bodies' collision filters must already keep vehicles of
+            different groups apart (the world sets them); the loop screens and reports contacts group by group.
+        separations: With several groups, the (N / g,) float64 array into which ``run`` writes each group's
+            least separation, m (required then, unused with one group).
     """
 
     def __init__(
@@ -111,17 +120,26 @@ class TickLoop:
         state_every_substep: bool,
         wind: tuple[int | None, np.ndarray, np.ndarray] | None,
         tick_dt: float,
+        measure_separation: bool = True,
         screen: ContactScreen | None = None,
+        group_size: int | None = None,
+        separations: np.ndarray | None = None,
     ) -> None:
         for array in buffers:
             if array.dtype != np.float64 or not array.flags.c_contiguous:
                 raise ValueError("loop buffers must be C-contiguous float64 arrays")
         load_kernel()  # the loop's binary is the world kernel's: a stale build is refused before it flies
         count = buffers[0].shape[0]
+        group_size = count if group_size is None else int(group_size)
+        if group_size < count and (separations is None or separations.shape != (count // group_size,)
+                                   or separations.dtype != np.float64 or not separations.flags.c_contiguous):
+            raise ValueError("a tick loop of several vehicle groups needs a C-contiguous float64 array of one "
+                             "separation per group")
+        groups = {"group_size": group_size, "separations": _address(separations) if group_size < count else None}
         wind_addresses = None if wind is None else (wind[0], _address(wind[1]), _address(wind[2]))
         common = (count, model_address, substeps, moving_air, state_every_substep,
-                  tuple(_address(array) for array in buffers), wind_addresses, float(tick_dt))
-        self._buffers = (*buffers, bodies, screen)
+                  tuple(_address(array) for array in buffers), wind_addresses, float(tick_dt), bool(measure_separation))
+        self._buffers = (*buffers, bodies, screen, separations)
         self._raw = buffers[0]
         self._hooks: list[object] = []
         self._trace: tuple[np.ndarray | None, ...] = ()
@@ -129,7 +147,7 @@ class TickLoop:
         """Why a pybullet loop calls pybullet's Python functions instead of its C API ("" when it uses the C API
         or flies analytic bodies)."""
         if isinstance(bodies, AnalyticBackend):
-            self._loop = _tick_loop.Loop(*common, analytic=bodies.loop_arguments())
+            self._loop = _tick_loop.Loop(*common, analytic=bodies.loop_arguments(), **groups)
             self._pybullet: PybulletBackend | None = None
         else:
             if screen is None:
@@ -141,6 +159,7 @@ class TickLoop:
                 codes[body], indices[body] = KIND_CODES[kind], index
             self._loop = _tick_loop.Loop(
                 *common, pybullet=(pybullet, bodies.client, tuple(bodies.bodies), tuple(codes), tuple(indices), screen.arguments),
+                **groups,
             )
             self._pybullet = bodies
             self._use_c_api_where_found()
@@ -150,8 +169,9 @@ class TickLoop:
         the closed loop (estimator, controller and observer) when ``None``; ``noise`` holds the wind filter's
         ticks * substeps * 3 unit normals. It returns the whole ticks flown, the flat index of a non-finite
         command or -1, the vehicle whose observer input was not finite or -1, the :data:`Contact` list, and the
-        least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle). The C
-        method itself: a step crosses no Python frame here."""
+        least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle, or unmeasured);
+        with several vehicle groups None, each group's least distance (inf for a group of one) then being in
+        ``separations``. The C method itself: a step crosses no Python frame here."""
 
     def _use_c_api_where_found(self) -> None:
         backend = self._pybullet
@@ -217,8 +237,10 @@ class TickLoop:
         self._hooks += [context, estimates]
         self._loop.set_estimator(function, context_address, _address(estimates))
 
-    def set_observer(self, function: int, context: object, context_address: int) -> None:
-        """Call ``function(context, packed_rows)`` after each tick (``context`` is kept alive)."""
+    def set_observer(self, function: int, context: object, context_address: int | tuple[int, ...]) -> None:
+        """Call ``function(context, packed_rows)`` after each tick (``context`` is kept alive). With several vehicle
+        groups ``context_address`` may be a tuple of one context per group: each is then called on its group's
+        rows, (g, 24), as if its group flew alone (a vehicle it refuses is numbered in the world)."""
         self._hooks.append(context)
         self._loop.set_observer(function, context_address)
 

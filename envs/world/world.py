@@ -10,7 +10,9 @@ added, and the backend integrates. The arithmetic is the world kernel's
 both backends every tick runs in the C tick loop (:mod:`~formation_gym.envs.world.tick_loop`),
 which can also close the loop through an estimator, a controller and an observer
 (:meth:`World.fly`). Collisions seen in any substep are reported, with the minimum pairwise
-separation of the vehicle centres.
+separation of the vehicle centres. The vehicles may be split into groups
+(``group_size``): those of different groups neither touch nor feel each other's
+wakes, and each group's separation is measured on its own (the envs of a vector env).
 
 Effect models (constants in ``src/fg_world.c``):
 
@@ -51,12 +53,13 @@ from formation_gym.vehicles import VehicleParams, load_vehicle
 
 class Flight(NamedTuple):
     """What :meth:`World.fly` flew: every collision event, tick by tick; the ticks flown; the least distance
-    between two vehicle centres at the ends of those ticks, m (inf for one vehicle); the tick of the run
-    (0-based) at which each collision event was seen."""
+    between two vehicle centres at the ends of those ticks, m (inf for one vehicle, or with vehicle contacts
+    off; in a world of several vehicle groups an (N / g,) array, each group's least distance, inf for a group of
+    one); the tick of the run (0-based) at which each collision event was seen."""
 
     collisions: tuple[CollisionEvent, ...]
     ticks: int
-    min_separation_m: float
+    min_separation_m: float | np.ndarray
     collision_ticks: tuple[int, ...] = ()
 
 
@@ -91,8 +94,17 @@ class World:
         substeps: Backend steps per :meth:`step` (integer >= 1).
         gui: Show the pybullet GUI (pybullet backend only).
         vehicle_contacts: Vehicles collide with (and report contacts with) each other. Off, they pass through each
-            other and report none (on pybullet a collision filter keeps Bullet from pairing them): the vehicles of
-            independent envs can share one world so, overlapping in space.
+            other and report none (on pybullet a collision filter keeps Bullet from pairing them), and
+            :meth:`fly` does not measure their separation (it reports inf): the vehicles of independent envs can
+            share one world so, overlapping in space.
+        group_size: g, vehicles per group (g divides N; None: one group of all N). Vehicles i and j touch (with
+            ``vehicle_contacts``), feel each other's downwash and are measured for separation only when
+            ``i // g == j // g``: the vehicles of the envs of a vector env, each env one group, fly in one world
+            as each env's alone would, bit for bit. With g < N, :meth:`fly` and :attr:`min_separation_m` give
+            one separation per group (an (N / g,) array). On pybullet, groups of one use a collision filter mask
+            (as ``vehicle_contacts=False``); groups of 1 < g < N are refused (``ConfigError``): Bullet's 32-bit
+            collision filter groups cannot keep many groups apart, and a filter per pair of vehicles of different
+            groups did not fly each group bit for bit as its own world (the world README, "Vehicle groups").
 
     Example:
         >>> import numpy as np
@@ -116,9 +128,13 @@ class World:
         gui: bool = False,
         *,
         vehicle_contacts: bool = True,
+        group_size: int | None = None,
     ) -> None:
         if isinstance(num_vehicles, bool) or not isinstance(num_vehicles, int) or num_vehicles < 1:
             raise ConfigError("num_vehicles", num_vehicles, "must be an integer >= 1")
+        group_size = num_vehicles if group_size is None else group_size
+        if isinstance(group_size, bool) or not isinstance(group_size, int) or group_size < 1 or num_vehicles % group_size:
+            raise ConfigError("group_size", group_size, f"must be None or an integer >= 1 dividing num_vehicles ({num_vehicles})")
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise ConfigError("substeps", substeps, "must be an integer >= 1")
         if not (isinstance(dt, (int, float)) and np.isfinite(dt) and dt > 0):
@@ -135,14 +151,26 @@ class World:
         substep_dt = self.dt / substeps
         self._closed = False
         self.vehicle_contacts = bool(vehicle_contacts)
+        self.group_size = group_size
+        """g, vehicles per group (:attr:`num_vehicles` for one group)."""
+        self.num_groups = num_vehicles // group_size
+        grouped = self.num_groups > 1
+        if grouped and group_size > 1 and self.backend_kind is Backend.PYBULLET:
+            raise ConfigError(
+                "group_size", group_size,
+                "vehicle groups of more than one vehicle need backend='analytic': Bullet's 32-bit collision filter "
+                "groups cannot keep many groups apart, and a filter per pair of vehicles of different groups does not "
+                "fly each group bit for bit as its own world",
+            )
+        pairs_touch = self.vehicle_contacts and group_size > 1  # some pair of vehicles may touch
         self.backend: PybulletBackend | AnalyticBackend
         if self.backend_kind is Backend.PYBULLET:
             self.backend = PybulletBackend(
-                self.vehicle, num_vehicles, self.spec, substep_dt, gui=gui, vehicle_contacts=self.vehicle_contacts
+                self.vehicle, num_vehicles, self.spec, substep_dt, gui=gui, vehicle_contacts=pairs_touch
             )
         else:
             self.backend = AnalyticBackend(
-                self.vehicle, num_vehicles, self.spec, substep_dt, vehicle_contacts=self.vehicle_contacts
+                self.vehicle, num_vehicles, self.spec, substep_dt, vehicle_contacts=pairs_touch
             )
         self.motors = MotorBank(self.vehicle, num_vehicles, substep_dt)
         self.wind = WindField(self.spec.wind, substep_dt)
@@ -156,11 +184,15 @@ class World:
         self._state_every_substep = self._moving_air or any(
             (self.model.ground_effect, self.model.body_drag, self.model.rotor_drag)
         )
-        self._pairs = np.array(list(combinations(range(num_vehicles), 2)), dtype=int).reshape(-1, 2)
-        # Incidence matrix of the pairs: (P, N) @ positions (N, 3) gives every p_i - p_j exactly (entries +-1, 0).
-        self._pair_difference = np.zeros((len(self._pairs), num_vehicles))
-        self._pair_difference[np.arange(len(self._pairs)), self._pairs[:, 0]] = 1.0
-        self._pair_difference[np.arange(len(self._pairs)), self._pairs[:, 1]] = -1.0
+        self._separations = np.full(self.num_groups, math.inf) if grouped else None
+        """Each group's least separation over the last :meth:`fly` (the tick loop writes it; several groups)."""
+        self._pairs = np.array(list(combinations(range(group_size), 2)), dtype=int).reshape(-1, 2)
+        """(P, 2) the vehicle pairs of a group, numbered within it (with one group: every pair)."""
+        if not grouped:
+            # Incidence matrix of the pairs: (P, N) @ positions (N, 3) gives every p_i - p_j exactly (entries +-1, 0).
+            self._pair_difference = np.zeros((len(self._pairs), num_vehicles))
+            self._pair_difference[np.arange(len(self._pairs)), self._pairs[:, 0]] = 1.0
+            self._pair_difference[np.arange(len(self._pairs)), self._pairs[:, 1]] = -1.0
         self._rng = np.random.default_rng()
         self.time = 0.0
         self.collisions: tuple[CollisionEvent, ...] = ()
@@ -178,7 +210,9 @@ class World:
             for name, array in (("raw", self._raw), ("speeds", self.motors.speeds), ("thrust", self.motors.thrust),
                                 ("air", self._air), ("packed", self._packed), ("wind", self.wind.velocity))
         }
-        self._single_separation = float("inf") if num_vehicles == 1 else None
+        self._single_separation: float | np.ndarray | None = float("inf") if num_vehicles == 1 else None
+        if grouped and group_size == 1:
+            self._single_separation = _read_only(np.full(self.num_groups, math.inf))
         buffers = (self._raw, self.motors.speeds, self.motors.thrust, self._air, self._packed, self._force,
                    self._torque, self._speed_before)
         wind = None
@@ -190,10 +224,11 @@ class World:
             reach = math.hypot(frame.collision_radius, 0.5 * frame.collision_height) + CONTACT_SCREEN_MARGIN_M
             boxes = np.array([obstacle.bounding_box for obstacle in self.spec.obstacles], dtype=float).reshape(-1, 6)
             screen = ContactScreen(reach, self.spec.ground, boxes, switch_ground_pairs=GROUND_PAIR_SWITCH,
-                                   vehicle_contacts=self.vehicle_contacts)
+                                   vehicle_contacts=pairs_touch)
         self._loop = TickLoop(
             self.backend, ctypes.addressof(self.model), substeps, buffers, moving_air=self._moving_air,
-            state_every_substep=self._state_every_substep, wind=wind, tick_dt=self.dt, screen=screen,
+            state_every_substep=self._state_every_substep, wind=wind, tick_dt=self.dt,
+            measure_separation=pairs_touch, screen=screen, group_size=group_size, separations=self._separations,
         )
         self._loop.read()
         self._refresh_air_and_rows()
@@ -213,7 +248,7 @@ class World:
         model.ground_effect = int(AeroEffect.GROUND_EFFECT in effects and self.spec.ground)
         model.body_drag = int(AeroEffect.BODY_DRAG in effects)
         model.rotor_drag = int(AeroEffect.ROTOR_DRAG in effects)
-        model.downwash = int(AeroEffect.DOWNWASH in effects and self.num_vehicles > 1)
+        model.downwash = int(AeroEffect.DOWNWASH in effects and self.group_size > 1)  # a wake reaches its group only
         return model
 
     # ------------------------------------------------------------------ episode control
@@ -275,7 +310,8 @@ class World:
         the wind, the clock and :attr:`collisions` are left as they are.
 
         A vehicle reset so flies on as vehicle 0 of a fresh one-vehicle world reset at the same pose would, bit for
-        bit, as long as nothing couples it to the others (vehicle contacts off or out of reach, no downwash; on
+        bit, as long as nothing couples it to the others (vehicle contacts off or out of reach, no downwash, or the
+        others in other vehicle groups; a whole group reset so flies as a fresh world of that group would; on
         pybullet a vehicle resting on the ground while another is reset may drift in its last bits: Bullet's contact
         refresh of the reset runs over every pair). Its speed at the end of the last tick is gone, so its next
         ground-pair switch and contact speeds are those of a vehicle at rest.
@@ -323,7 +359,9 @@ class World:
             self.motors.update_thrust(factor, vehicles)
         else:
             self.motors.update_thrust(vehicles=vehicles)
-        self._refresh_air_and_rows()
+        if self._moving_air:
+            self._update_air(vehicles)
+        self._pack_rows()
         self._publish()
 
     def step(self, rotor_speed_commands: np.ndarray, ticks: int = 1) -> VehicleStates:
@@ -363,7 +401,7 @@ class World:
     def attach(
         self,
         controller: tuple[int, object, int, np.ndarray] | None,
-        observer: tuple[int, object, int] | None,
+        observer: tuple[int, object, int | tuple[int, ...]] | None,
         trace: tuple[np.ndarray, np.ndarray | None, np.ndarray | None] | None = None,
         estimator: tuple[int, object, int, np.ndarray] | None = None,
     ) -> None:
@@ -371,7 +409,8 @@ class World:
         each tick on the packed states (or on the estimate rows) and writes the (N, 4) rotor speed ``commands`` the
         tick flies; ``estimator = (function, context, context address, estimates)`` runs before the controller and
         writes the (N, 24) estimate rows it reads; ``observer = (function, context, context address)`` runs after
-        each tick on the packed states (C functions, see :mod:`~formation_gym.envs.world.tick_loop`);
+        each tick on the packed states (with several vehicle groups, a tuple of one context address per group runs
+        it group by group on each group's rows) (C functions, see :mod:`~formation_gym.envs.world.tick_loop`);
         ``trace = (rows, tally, tallies)`` records each tick of a run
         (:meth:`TickLoop.set_trace <formation_gym.envs.world.tick_loop.TickLoop.set_trace>`). None leaves a hook as
         it is.
@@ -394,8 +433,8 @@ class World:
         """Fly ``ticks`` ticks under the attached controller (and estimator and observer) in one C call.
 
         Returns:
-            Every collision event seen, tick by tick, the ticks flown, the least separation over them and the
-            tick of each event. :attr:`collisions` holds the last tick's events.
+            Every collision event seen, tick by tick, the ticks flown, the least separation over them (one per
+            vehicle group with several) and the tick of each event. :attr:`collisions` holds the last tick's events.
 
         Raises:
             NonFiniteInputError: The observer's input was not finite.
@@ -403,6 +442,8 @@ class World:
         """
         self.require_open("fly()")
         flown, bad_command, bad_observer, contacts, least = self._loop.run(ticks, None, self._noise(ticks))
+        if least is None:  # several vehicle groups: each one's
+            least = _read_only(self._separations.copy())
         self.time += flown * self.dt
         if contacts:
             seen = collision_events(contacts)
@@ -462,8 +503,9 @@ class World:
         return self._states
 
     @property
-    def min_separation_m(self) -> float:
-        """Minimum distance between two vehicle centres at the last state read, m (inf for one vehicle).
+    def min_separation_m(self) -> float | np.ndarray:
+        """Minimum distance between two vehicle centres at the last state read, m (inf for one vehicle); with
+        several vehicle groups an (N / g,) read-only array, each group's (inf for a group of one).
 
         Each squared distance is summed x, y, z in that order, as the C tick loop sums it (the same bits on
         every CPU).
@@ -473,9 +515,15 @@ class World:
         """
         self.require_open("min_separation_m")
         if self._min_separation is None:
-            gaps = self._pair_difference @ self._raw[:, POSITION]
-            x, y, z = gaps[:, 0], gaps[:, 1], gaps[:, 2]
-            self._min_separation = math.sqrt(float(np.min(x * x + y * y + z * z)))
+            if self.num_groups > 1:
+                positions = self._raw[:, POSITION].reshape(self.num_groups, self.group_size, 3)
+                gaps = positions[:, self._pairs[:, 0]] - positions[:, self._pairs[:, 1]]
+                x, y, z = gaps[..., 0], gaps[..., 1], gaps[..., 2]
+                self._min_separation = _read_only(np.sqrt(np.min(x * x + y * y + z * z, axis=1)))
+            else:
+                gaps = self._pair_difference @ self._raw[:, POSITION]
+                x, y, z = gaps[:, 0], gaps[:, 1], gaps[:, 2]
+                self._min_separation = math.sqrt(float(np.min(x * x + y * y + z * z)))
         return self._min_separation
 
     @property
@@ -490,16 +538,25 @@ class World:
 
     def _refresh_air_and_rows(self) -> None:
         if self._moving_air:
-            self._update_air()
+            self._update_air(None)
         self._pack_rows()
 
-    def _update_air(self) -> None:
-        """The air velocity at each vehicle (wind + downwash) from the last read and the current thrusts."""
-        pointers = self._pointers
-        self._kernel.fgw_air_velocity(
-            self._model_ref, self.num_vehicles, pointers["raw"], pointers["thrust"],
-            pointers["wind"] if self._wind_on else None, pointers["air"],
-        )
+    def _update_air(self, vehicles: list[int] | None) -> None:
+        """The air velocity at each vehicle of the groups of ``vehicles`` (None: all; wind + downwash) from the last
+        read and the current thrusts (the kernel's call on each group alone: a wake reaches its group only)."""
+        pointers, wind = self._pointers, self._pointers["wind"] if self._wind_on else None
+        if self.num_groups == 1:
+            self._kernel.fgw_air_velocity(self._model_ref, self.num_vehicles, pointers["raw"], pointers["thrust"], wind,
+                                          pointers["air"])
+            return
+        size = self.group_size
+        groups = range(self.num_groups) if vehicles is None else sorted({vehicle // size for vehicle in vehicles})
+        for group in groups:
+            first = group * size
+            self._kernel.fgw_air_velocity(
+                self._model_ref, size, address(self._raw[first:]), address(self.motors.thrust[first:]), wind,
+                address(self._air[first:]),
+            )
 
     def _pack_rows(self) -> None:
         """The state rows (body-frame rates and airspeed, rotor speeds and thrusts) from the last read."""
@@ -513,6 +570,12 @@ class World:
         """The current state as a fresh :class:`VehicleStates`."""
         self._min_separation = self._single_separation
         self._states = VehicleStates.adopt(self.time, self._packed.copy())
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array``, made read-only (a separation array is shared by whoever reads it)."""
+    array.setflags(write=False)
+    return array
 
 
 def describe(world: World) -> dict[str, object]:

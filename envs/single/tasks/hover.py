@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.single.task import SingleTask, Target, TaskStep, heading, tracking_reward, wrap_angle
+from formation_gym.envs.single.task import (
+    SingleTask, StepBatch, Target, TaskBatch, TaskStep, exp_each, heading, headings, tracking_reward, wrap_angle,
+)
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
@@ -43,6 +47,45 @@ def _argument(field: str, value: object, bounds: tuple[float, float], unit: str)
     return float(value)
 
 
+class HoverBatch(TaskBatch):
+    """M alike hover tasks judged at once. An env is decided unless it is within the hold radius and yaw of the
+    goal (it may be holding: its own task checks the speed and times the hold from the trace)."""
+
+    def __init__(self, tasks: Sequence[HoverTask]) -> None:
+        super().__init__(tasks)
+        first = tasks[0]
+        self._goal, self._yaw = first._goal, first.yaw
+        self._positions = np.tile(first.goal, (len(tasks), 1))
+        self._velocities = np.zeros((len(tasks), 3))
+        for array in (self._positions, self._velocities):
+            array.setflags(write=False)
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+        steps = StepBatch.undecided(len(self.tasks))
+        envs = quiet.nonzero()[0]
+        rows = packed[envs]
+        positions = zip(rows[:, 0].tolist(), rows[:, 1].tolist(), rows[:, 2].tolist())
+        error = np.fromiter(map(math.dist, itertools.repeat(self._goal), positions), dtype=float, count=len(envs))
+        yaw_error = wrap_angle(self._yaw - headings(rows[:, 6:10]))
+        far = ~((error < HOLD_RADIUS_M) & (np.abs(yaw_error) < HOLD_YAW_RAD))  # not holding, whatever its speed
+        if not far.all():
+            envs, error, yaw_error, rows = envs[far], error[far], yaw_error[far], rows[far]
+        climbed = rows[:, 2] / self._goal[2]
+        progress = climbed.copy()  # clipped to [0, 1] as evaluate clips it (-0.0 and NaN kept)
+        progress[climbed < 0.0] = 0.0
+        progress[climbed > 1.0] = 1.0
+        steps.decide(envs, tracking_reward(error, yaw_error, exp_each), progress, error)
+        tasks = self.tasks
+        for env, time in zip(envs.tolist(), time_s[envs].tolist()):  # what evaluate leaves in a task not holding
+            task = tasks[env]
+            task._entry_s = None
+            task._last_time_s = time
+        return steps
+
+    def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
+        return self._positions, self._velocities
+
+
 class HoverTask(SingleTask):
     """Take off from rest on the ground to ``height`` while yawing to ``yaw``, then hold.
 
@@ -58,6 +101,7 @@ class HoverTask(SingleTask):
 
     time_limit_s = 10.0
     gains = "spiral"
+    batch_class = HoverBatch
 
     def __init__(self, height: float = 2.2, yaw: float = 1.0) -> None:
         height = _argument("height", height, HEIGHT_RANGE_M, "m")

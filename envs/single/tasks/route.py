@@ -20,12 +20,14 @@ Reward per agent step: the distance gained toward the current target (m),
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from formation_gym.envs.missions import Mission, load_mission
 from formation_gym.envs.outcome import on_ground
 from formation_gym.envs.actions import Arena
-from formation_gym.envs.single.task import SingleTask, Target, TaskStep, distance, norm
+from formation_gym.envs.single.task import SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, distances, norm
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, CollisionKind, VehicleStates, WorldSpec
@@ -48,12 +50,53 @@ POINT_BONUS = 1.0
 SUCCESS_BONUS = 5.0
 
 
+class RouteBatch(TaskBatch):
+    """M alike route tasks judged at once. An env is decided unless its vehicle is within its next point's
+    acceptance radius (its own task then takes the point, and any after it, in order)."""
+
+    def __init__(self, tasks: Sequence[RouteTask]) -> None:
+        super().__init__(tasks)
+        first = tasks[0]
+        self._route, self._radii = first.route, first.radii
+        self._last = len(first.route) - 1
+        self._lands_at_home = first.lands_at_home
+        self._velocities = np.zeros((len(tasks), 3))
+        self._velocities.setflags(write=False)
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+        steps = StepBatch.undecided(len(self.tasks))
+        envs = quiet.nonzero()[0]
+        tasks = [self.tasks[env] for env in envs.tolist()]
+        following = np.array([task.next_index for task in tasks], dtype=np.intp)
+        complete = following > self._last  # (a task stepped on past its success: its own evaluate judges it)
+        if complete.any():
+            following = np.minimum(following, self._last)
+        target_distance = distances(self._route[following], packed[envs, 0:3])
+        # A quiet vehicle touched no ground, so has not landed (and so cannot take a landing point).
+        reached = (target_distance <= self._radii[following]) & ~(self._lands_at_home & (following == self._last))
+        moved = ~(reached | complete)
+        envs, tasks = envs[moved], [task for task, keep in zip(tasks, moved.tolist()) if keep]
+        following, target_distance = following[moved], target_distance[moved]
+        reward = 0.0 + (np.array([task._distance for task in tasks]) - target_distance)
+        steps.decide(envs, reward, (following - 1) / self._last, target_distance)
+        for task, value in zip(tasks, target_distance.tolist()):  # what evaluate leaves in a task taking no point
+            task._distance = value
+            task._landed = False
+        return steps
+
+    def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
+        following = np.array([task.next_index for task in self.tasks], dtype=np.intp)
+        return self._route[np.minimum(following, self._last)], self._velocities
+
+
 class RouteTask(SingleTask):
     """Fly a mission's route point by point (see the module docstring).
 
     Args:
         mission: The mission (its world, time limit and route), or a shipped mission's name or a mission file.
     """
+
+    batch_class = RouteBatch
 
     def __init__(self, mission: str | Mission = "wp3") -> None:
         mission = mission if isinstance(mission, Mission) else load_mission(mission)

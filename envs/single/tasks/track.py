@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.references import LINE_SEGMENT_S, LINE_WAYPOINTS, REFERENCES, SPIRAL_PERIOD_S, ReferenceName
-from formation_gym.envs.single.task import SingleTask, Target, TaskStep, distance, heading, tracking_reward, wrap_angle
+from formation_gym.envs.single.task import (
+    SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, distances, exp_each, heading, headings,
+    tracking_reward, wrap_angle,
+)
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, VehicleStates, WorldSpec
@@ -17,12 +22,56 @@ FINAL_RADIUS_M = 0.1
 SPIRAL_TURNS = 2
 
 
+class TrackBatch(TaskBatch):
+    """M alike track tasks judged at once. An env is decided unless the reference has ended and the vehicle is
+    within the final radius (its own task then finds the completion tick in the trace).
+
+    The reference is a pure function of the (clipped) time, and every env's clock reads the same sums of the
+    step: its points are kept by time, at most one per agent step of the reference's duration.
+    """
+
+    def __init__(self, tasks: Sequence[TrackTask]) -> None:
+        super().__init__(tasks)
+        first = tasks[0]
+        self._function, self._duration_s = first.function, first.duration_s
+        self._points: dict[float, list[float]] = {}  # clipped time -> position, velocity, yaw
+
+    def _reference(self, time_s: np.ndarray) -> np.ndarray:
+        """(K, 7) the reference at each of (K,) times, s since reset: position m, velocity m/s (world ENU), yaw rad."""
+        points, duration_s = self._points, self._duration_s
+        clipped = [min(time, duration_s) for time in time_s.tolist()]  # as TrackTask clips it
+        for time in clipped:
+            if time not in points:
+                point = self._function(time)
+                points[time] = [*point.position.tolist(), *point.velocity.tolist(), point.yaw]
+        return np.array([points[time] for time in clipped]).reshape(len(clipped), 7)
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+        steps = StepBatch.undecided(len(self.tasks))
+        envs = quiet.nonzero()[0]
+        time_s, rows = time_s[envs], packed[envs]
+        reference = self._reference(time_s)
+        error = distances(reference[:, 0:3], rows[:, 0:3])
+        open_ = ~((time_s >= self._duration_s) & (error < FINAL_RADIUS_M))  # not complete, as evaluate tells
+        envs, time_s, rows, reference, error = envs[open_], time_s[open_], rows[open_], reference[open_], error[open_]
+        yaw_error = wrap_angle(reference[:, 6] - headings(rows[:, 6:10]))
+        progress = time_s / self._duration_s
+        steps.decide(envs, tracking_reward(error, yaw_error, exp_each), np.where(1.0 < progress, 1.0, progress), error)
+        return steps
+
+    def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
+        reference = self._reference(time_s)
+        return np.ascontiguousarray(reference[:, 0:3]), np.ascontiguousarray(reference[:, 3:6])
+
+
 class TrackTask(SingleTask):
     """Follow a reference; success once the reference has ended and the vehicle is within 0.1 m of its end
     (complete at the first controller tick at which both held).
 
     The gain set is the thesis's for that reference ("line" or "spiral", Table 4.2).
     """
+
+    batch_class = TrackBatch
 
     def __init__(self, reference: ReferenceName | str = ReferenceName.LINE) -> None:
         try:

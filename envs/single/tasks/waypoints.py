@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from formation_gym.envs.missions import Mission
 from formation_gym.envs.single.env import SingleUAVEnv
-from formation_gym.envs.single.task import TaskStep
+from formation_gym.envs.single.task import Real, StepBatch, TaskStep
 from formation_gym.envs.actions import Arena
-from formation_gym.envs.single.tasks.route import ARENA_PADDING_M, SUCCESS_BONUS, RouteTask
+from formation_gym.envs.single.tasks.route import ARENA_PADDING_M, SUCCESS_BONUS, RouteBatch, RouteTask
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
 from formation_gym.envs.world import CollisionEvent, CollisionKind, VehicleStates
@@ -73,11 +74,35 @@ class WaypointsEnv(SingleUAVEnv, task=RouteTask):
     """
 
 
+def home_distance(x: Real, y: Real, sqrt: Callable[[Real], Real] = math.sqrt) -> Real:
+    """Horizontal distance from home (the ENU origin) of a vehicle at ``x``, ``y`` (m), m; of arrays with
+    ``sqrt=np.sqrt``."""
+    return sqrt(x * x + y * y)
+
+
+class LinkLossBatch(RouteBatch):
+    """M alike link-loss tasks judged at once: as their routes, then, once a task's link is lost, scored on the way
+    home. An env the route batch decides took no route point (so its link did not drop this step) and has not
+    landed (so it did not succeed)."""
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+        steps = super().evaluate(time_s, packed, quiet)
+        envs = steps.decided.nonzero()[0]
+        lost = np.array([self.tasks[env]._lost for env in envs.tolist()], dtype=bool)
+        if lost.any():
+            envs = envs[lost]
+            steps.reward[envs] += 0.0  # as evaluate adds its (absent) success bonus
+            steps.tracking_error_m[envs] = home_distance(packed[envs, 0], packed[envs, 1], np.sqrt)
+        return steps
+
+
 class LinkLossTask(RouteTask):
     """A route task whose radio link drops once the vehicle passes a seeded route point; the
     firmware's failsafe then flies Return To Home on its own. Success: landed within
     ``home_radius_m`` of home after the loss (reaching the route's end does not end the episode);
     complete at the first controller tick of the final step at which the vehicle was landed there."""
+
+    batch_class = LinkLossBatch
 
     def __init__(self, mission: str | Mission = "wp4", home_radius_m: float = 2.0) -> None:
         super().__init__(mission)
@@ -104,8 +129,7 @@ class LinkLossTask(RouteTask):
 
     def _home_distance(self, row: list[float]) -> float:
         """Horizontal distance of a packed state row from home, m."""
-        x, y = row[0], row[1]
-        return math.sqrt(x * x + y * y)
+        return home_distance(row[0], row[1])
 
     def evaluate(
         self, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None = None

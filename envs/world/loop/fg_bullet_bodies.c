@@ -206,6 +206,7 @@ static int contact_possible(const Loop *self) {
     double reach = bullet->reach;
     for (int i = 0; i < self->n; ++i) {
         const double *p = self->raw + FG_RAW_WIDTH * i + FG_RAW_POSITION;
+        int group_end = (i / self->group_size + 1) * self->group_size; /* the vehicles of i's group after i */
         if (bullet->ground && p[2] <= reach) {
             return 1;
         }
@@ -221,7 +222,7 @@ static int contact_possible(const Loop *self) {
                 return 1;
             }
         }
-        for (int j = i + 1; j < self->n && bullet->vehicle_contacts; ++j) {
+        for (int j = i + 1; j < group_end && bullet->vehicle_contacts; ++j) {
             const double *q = self->raw + FG_RAW_WIDTH * j + FG_RAW_POSITION;
             double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
             if (dx * dx + dy * dy + dz * dz <= 4.0 * reach * reach) {

@@ -51,11 +51,11 @@ typedef struct {
     Py_ssize_t body_count;
     int *body_kind, *body_index; /* per pybullet body id: kind code (-1 none) and index */
     /* Contact screen: getContactPoints is skipped in a substep where no vehicle's bounding sphere (radius plus
-     * margin) reaches the ground, an obstacle's box or (with vehicle contacts) another vehicle's sphere: no
+     * margin) reaches the ground, an obstacle's box or (with vehicle contacts) another sphere of its group: no
      * contact is possible then. */
     double reach;        /* bounding-sphere radius + margin, m */
     int ground;          /* a ground plane at z = 0 */
-    int vehicle_contacts; /* vehicles collide with each other (else their pairs are filtered out in pybullet) */
+    int vehicle_contacts; /* vehicles of a group collide with each other (else their pairs are filtered out in pybullet) */
     Py_ssize_t box_count;
     const double *boxes; /* box_count x 6: axis-aligned bounds (x0, y0, z0, x1, y1, z1) of the obstacles, m */
     /* Ground pairs: Bullet tests every vehicle against the infinite ground plane in every step, contact or not.
@@ -72,7 +72,7 @@ typedef struct {
     double *bodies;                /* n x FGW_BODY_WIDTH */
     const fgw_obstacle *obstacles; /* obstacle_count of them */
     int obstacle_count;
-    int *kinds, *others;           /* contact scratch of one vehicle: 1 + obstacle_count + n entries each */
+    int *kinds, *others;           /* contact scratch of one vehicle: 1 + obstacle_count + group_size entries each */
 } rigid_bodies;
 
 typedef struct {
@@ -82,6 +82,12 @@ typedef struct {
     bullet_bodies bullet;
     rigid_bodies rigid;
     int n, substeps, moving_air, state_every_substep;
+    int measure_separation; /* the vehicles see each other: run() reports their least separation (else inf) */
+    /* Vehicle groups: vehicles i and j touch, feel each other's wakes and are measured for separation only when
+     * i / group_size == j / group_size (group_size divides n; one group of n by default). With several groups,
+     * run() writes each group's least separation to separations (n / group_size doubles). */
+    int group_size;
+    double *separations;
     double tick_dt; /* controller period, s */
     const fgw_model *model;
     const fgw_wind *wind;
@@ -96,6 +102,8 @@ typedef struct {
     Py_ssize_t controller_stride;
     fg_observer_fn *observer;
     void *observer_context;
+    void **group_observer_contexts; /* with several vehicle groups: one context per group, each called on its rows
+                                       (NULL: the one context on every row) */
     /* The trace of a run (Loop.set_trace): after tick k < trace_capacity, the packed rows into trace_rows + k n
      * FG_PACKED_WIDTH and the n doubles of trace_tally into trace_tallies + k n. trace_rows NULL: no trace. */
     double *trace_rows, *trace_tallies;

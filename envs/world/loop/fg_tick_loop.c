@@ -32,8 +32,8 @@ int loop_append_contact(Loop *self, PyObject *events, int tick, int vehicle, int
 static int rigid_contacts(Loop *self, int tick, PyObject *events) {
     rigid_bodies *rigid = &self->rigid;
     for (int i = 0; i < self->n; ++i) {
-        int count = fgw_rigid_contacts(rigid->params, self->n, rigid->bodies, i, rigid->obstacles, rigid->obstacle_count,
-                                       rigid->kinds, rigid->others);
+        int count = fgw_rigid_contacts(rigid->params, self->n, self->group_size, rigid->bodies, i, rigid->obstacles,
+                                       rigid->obstacle_count, rigid->kinds, rigid->others);
         for (int k = 0; k < count; ++k) {
             if (loop_append_contact(self, events, tick, i, rigid->kinds[k], rigid->others[k])) {
                 return -1;
@@ -85,7 +85,8 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
         return -1;
     }
     if (self->moving_air) {
-        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity, self->air);
+        fgw_air_velocity_grouped(self->model, self->n, self->group_size, self->raw, self->thrusts, self->wind_velocity,
+                                 self->air);
     }
     return self->analytic ? rigid_contacts(self, tick, events) : bullet_contacts(self, tick, events);
 }
@@ -99,12 +100,13 @@ static void record_tick(Loop *self, int tick) {
     }
 }
 
-/* Least squared distance between two vehicle centres at the last read (inf for one vehicle), m^2. */
-static double least_squared_separation(const Loop *self) {
+/* Least squared distance between two centres of the vehicles first .. last - 1 at the last read (inf for one
+ * vehicle), m^2. */
+static double least_squared_separation(const Loop *self, int first, int last) {
     double least = INFINITY;
-    for (int i = 0; i < self->n; ++i) {
+    for (int i = first; i < last; ++i) {
         const double *a = self->raw + FG_RAW_WIDTH * i + FG_RAW_POSITION;
-        for (int j = i + 1; j < self->n; ++j) {
+        for (int j = i + 1; j < last; ++j) {
             const double *b = self->raw + FG_RAW_WIDTH * j + FG_RAW_POSITION;
             double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
             double squared = dx * dx + dy * dy + dz * dz;
@@ -112,6 +114,22 @@ static double least_squared_separation(const Loop *self) {
         }
     }
     return least;
+}
+
+/* The observer after a tick: on every row, or group by group on each group's rows with the group's context.
+ * Returns the (world) index of the vehicle it refused, or -1. */
+static int observe(Loop *self) {
+    if (self->group_observer_contexts == NULL) {
+        return self->observer(self->observer_context, self->packed);
+    }
+    for (int g = 0, groups = self->n / self->group_size; g < groups; ++g) {
+        size_t first = (size_t)g * (size_t)self->group_size;
+        int bad = self->observer(self->group_observer_contexts[g], self->packed + first * FG_PACKED_WIDTH);
+        if (bad >= 0) {
+            return (int)first + bad;
+        }
+    }
+    return -1;
 }
 
 static void pack(Loop *self) {
@@ -156,6 +174,10 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
     }
     int bad_command = -1, bad_observer = -1, tick = 0;
     double least = INFINITY;
+    int groups = self->separations != NULL ? self->n / self->group_size : 0;
+    for (int g = 0; g < groups; ++g) {
+        self->separations[g] = INFINITY;
+    }
     for (; tick < ticks; ++tick) {
         if (!self->analytic && bullet_switch_ground_pairs(self)) {
             Py_DECREF(events);
@@ -186,10 +208,16 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
             break;
         }
         pack(self);
-        double squared = least_squared_separation(self);
-        least = squared < least ? squared : least;
+        if (self->measure_separation && groups == 0) {
+            double squared = least_squared_separation(self, 0, self->n);
+            least = squared < least ? squared : least;
+        }
+        for (int g = 0; g < groups && self->measure_separation; ++g) {
+            double squared = least_squared_separation(self, g * self->group_size, (g + 1) * self->group_size);
+            self->separations[g] = squared < self->separations[g] ? squared : self->separations[g];
+        }
         if (given == NULL && self->observer != NULL) {
-            bad_observer = self->observer(self->observer_context, self->packed);
+            bad_observer = observe(self);
             if (bad_observer >= 0) {
                 break;
             }
@@ -198,11 +226,19 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
             record_tick(self, tick);
         }
     }
+    if (groups > 0) {
+        for (int g = 0; g < groups; ++g) {
+            self->separations[g] = sqrt(self->separations[g]);
+        }
+        return Py_BuildValue("(iiiNO)", tick, bad_command, bad_observer, events, Py_None);
+    }
     return Py_BuildValue("(iiiNd)", tick, bad_command, bad_observer, events, sqrt(least));
 }
 
 /* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events, least separation).
- * The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle).
+ * The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle, or
+ * when the loop does not measure it); with several vehicle groups it is None, and each group's least separation
+ * (inf for a group of one) is in the separations buffer.
  * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick (the hooks stay idle), or
  * None to fly the closed loop (estimator and controller before and observer after each tick); noise: ticks *
  * substeps * 3 unit normals for the wind filter, or None. */
@@ -238,7 +274,8 @@ static PyObject *Loop_read(Loop *self, PyObject *Py_UNUSED(ignored)) {
         return NULL;
     }
     if (self->moving_air) {
-        fgw_air_velocity(self->model, self->n, self->raw, self->thrusts, self->wind_velocity, self->air);
+        fgw_air_velocity_grouped(self->model, self->n, self->group_size, self->raw, self->thrusts, self->wind_velocity,
+                                 self->air);
     }
     pack(self);
     Py_RETURN_NONE;
@@ -283,18 +320,38 @@ static PyObject *Loop_set_estimator(Loop *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-/* set_observer(function, context): None as function removes it. */
+/* set_observer(function, context): None as function removes it. With several vehicle groups, context may be a tuple
+ * of one context address per group: the observer is then called group by group, on each group's rows. */
 static PyObject *Loop_set_observer(Loop *self, PyObject *args) {
     PyObject *function, *context;
     if (!PyArg_ParseTuple(args, "OO", &function, &context)) {
         return NULL;
     }
-    void *address = loop_pointer(function), *data = loop_pointer(context);
+    void *address = loop_pointer(function), *data = NULL, **contexts = NULL;
+    if (PyTuple_Check(context)) {
+        Py_ssize_t groups = self->n / self->group_size;
+        if (PyTuple_GET_SIZE(context) != groups || groups < 2) {
+            PyErr_SetString(PyExc_ValueError, "set_observer: one context per vehicle group (several groups)");
+            return NULL;
+        }
+        contexts = PyMem_Calloc((size_t)groups, sizeof(void *));
+        if (contexts == NULL) {
+            return PyErr_NoMemory();
+        }
+        for (Py_ssize_t g = 0; g < groups; ++g) {
+            contexts[g] = loop_pointer(PyTuple_GET_ITEM(context, g));
+        }
+    } else {
+        data = loop_pointer(context);
+    }
     if (PyErr_Occurred()) {
+        PyMem_Free(contexts);
         return NULL;
     }
+    PyMem_Free(self->group_observer_contexts);
     self->observer = (fg_observer_fn *)address;
     self->observer_context = data;
+    self->group_observer_contexts = contexts;
     Py_RETURN_NONE;
 }
 
@@ -341,7 +398,7 @@ static int rigid_init(Loop *self, PyObject *arguments) {
         PyErr_SetString(PyExc_ValueError, "analytic bodies need params, body rows and obstacle_count obstacles");
         return -1;
     }
-    size_t room = 1 + (size_t)rigid->obstacle_count + (size_t)self->n;
+    size_t room = 1 + (size_t)rigid->obstacle_count + (size_t)self->group_size;
     rigid->kinds = PyMem_Calloc(room, sizeof(int));
     rigid->others = PyMem_Calloc(room, sizeof(int));
     if (rigid->kinds == NULL || rigid->others == NULL) {
@@ -351,21 +408,35 @@ static int rigid_init(Loop *self, PyObject *arguments) {
     return 0;
 }
 
-/* Loop(n, model, substeps, moving_air, state_every_substep, buffers, wind, tick_dt, *, pybullet=None, analytic=None)
+/* Loop(n, model, substeps, moving_air, state_every_substep, buffers, wind, tick_dt, measure_separation, *,
+ *      pybullet=None, analytic=None, group_size=n, separations=None)
  * with buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses, wind = (fgw_wind or
  * None for a constant wind, state, velocity) addresses or None for still air, and exactly one of the bodies:
- * pybullet (bullet_init) or analytic (rigid_init). */
+ * pybullet (bullet_init) or analytic (rigid_init). measure_separation: run() measures the least distance between
+ * vehicle centres of a group (off for vehicles that do not see each other: it reports inf). group_size: the
+ * vehicle groups (fg_loop.h); below n, separations is the address of n / group_size doubles. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
     static char *keywords[] = {"n", "model", "substeps", "moving_air", "state_every_substep", "buffers", "wind",
-                               "tick_dt", "pybullet", "analytic", NULL};
-    PyObject *model, *buffers, *wind, *pybullet = Py_None, *analytic = Py_None;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "iOippO!Od|$OO", keywords, &self->n, &model, &self->substeps,
+                               "tick_dt", "measure_separation", "pybullet", "analytic", "group_size", "separations", NULL};
+    PyObject *model, *buffers, *wind, *pybullet = Py_None, *analytic = Py_None, *separations = Py_None;
+    self->group_size = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "iOippO!Odp|$OOiO", keywords, &self->n, &model, &self->substeps,
                                      &self->moving_air, &self->state_every_substep, &PyTuple_Type, &buffers, &wind,
-                                     &self->tick_dt, &pybullet, &analytic)) {
+                                     &self->tick_dt, &self->measure_separation, &pybullet, &analytic, &self->group_size,
+                                     &separations)) {
         return -1;
     }
     if (self->n < 1 || self->substeps < 1 || PyTuple_GET_SIZE(buffers) != 8 || (pybullet == Py_None) == (analytic == Py_None)) {
         PyErr_SetString(PyExc_ValueError, "bad Loop arguments (n, substeps >= 1, 8 buffers, one kind of bodies)");
+        return -1;
+    }
+    self->group_size = self->group_size == 0 ? self->n : self->group_size;
+    self->separations = loop_pointer(separations);
+    if (PyErr_Occurred()) {
+        return -1;
+    }
+    if (self->group_size < 1 || self->n % self->group_size != 0 || (self->group_size < self->n) != (self->separations != NULL)) {
+        PyErr_SetString(PyExc_ValueError, "bad Loop groups (group_size divides n; separations exactly when below n)");
         return -1;
     }
     double **slots[] = {&self->raw, &self->speeds, &self->thrusts, &self->air,
@@ -397,6 +468,7 @@ static void Loop_dealloc(Loop *self) {
     bullet_clear(self);
     PyMem_Free(self->rigid.kinds);
     PyMem_Free(self->rigid.others);
+    PyMem_Free(self->group_observer_contexts);
     PyTypeObject *type = Py_TYPE(self);
     type->tp_free((PyObject *)self);
     Py_DECREF(type);

@@ -120,8 +120,8 @@ static int touches(const fgw_obstacle *obstacle, const double *p, double r, doub
     }
 }
 
-int fgw_rigid_contacts(const fgw_rigid_params *params, int n, const double *bodies, int i, const fgw_obstacle *obstacles,
-                       int obstacle_count, int *kinds, int *others) {
+int fgw_rigid_contacts(const fgw_rigid_params *params, int n, int group_size, const double *bodies, int i,
+                       const fgw_obstacle *obstacles, int obstacle_count, int *kinds, int *others) {
     const double *p = bodies + (size_t)i * FGW_BODY_WIDTH + FGW_BODY_POSITION;
     double r = params->radius, h = params->half_height;
     int count = 0;
@@ -135,7 +135,8 @@ int fgw_rigid_contacts(const fgw_rigid_params *params, int n, const double *bodi
             others[count++] = k;
         }
     }
-    for (int j = 0; j < n && params->vehicle_contacts; ++j) {
+    int first = i - i % group_size, last = first + group_size < n ? first + group_size : n;
+    for (int j = first; j < last && params->vehicle_contacts; ++j) {
         const double *q = bodies + (size_t)j * FGW_BODY_WIDTH + FGW_BODY_POSITION;
         if (j != i && hypot(p[0] - q[0], p[1] - q[1]) <= 2.0 * r && fabs(p[2] - q[2]) <= 2.0 * h) {
             kinds[count] = FGW_CONTACT_VEHICLE;

@@ -61,10 +61,12 @@ void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const
 void fgw_rigid_read(int n, const double *bodies, double *raw);
 
 /* Vehicle i's contacts after a substep, in this order: the ground (centre at most half_height + 1e-9 m up), every
- * obstacle its cylinder touches (index order), every other vehicle whose cylinder overlaps its own (index order;
- * only with vehicle_contacts). Writes kind codes to kinds and the other's index (-1 for the ground) to others
- * (room for 1 + obstacle_count + n entries); returns the count. */
-int fgw_rigid_contacts(const fgw_rigid_params *params, int n, const double *bodies, int i, const fgw_obstacle *obstacles,
-                       int obstacle_count, int *kinds, int *others);
+ * obstacle its cylinder touches (index order), every other vehicle of its group whose cylinder overlaps its own
+ * (index order; only with vehicle_contacts). The n vehicles are in groups of group_size (which divides n): vehicle
+ * i is in group i / group_size, and vehicles of different groups never touch. Writes kind codes to kinds and the
+ * other's index (-1 for the ground) to others (room for 1 + obstacle_count + group_size entries); returns the
+ * count. */
+int fgw_rigid_contacts(const fgw_rigid_params *params, int n, int group_size, const double *bodies, int i,
+                       const fgw_obstacle *obstacles, int obstacle_count, int *kinds, int *others);
 
 #endif

@@ -139,21 +139,20 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
 
 void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const double *thrusts, const double *wind,
                       double *air) {
-    for (int i = 0; i < n; ++i) {
-        for (int k = 0; k < 3; ++k) {
-            air[3 * i + k] = wind != NULL ? wind[k] : 0.0;
-        }
-    }
-    if (!model->downwash || n < 2) {
-        return;
-    }
+    fgw_air_velocity_grouped(model, n, n, raw, thrusts, wind, air);
+}
+
+/* Subtract the downwash of the wakes of vehicles first .. last - 1 from their air velocities (rows of raw and
+ * thrusts, air: n x 3 from the start of the world's arrays). */
+static void add_downwash(const fgw_model *model, int first, int last, const double *raw, const double *thrusts,
+                         double *air) {
     double wake_radius = sqrt(model->disk_area_total / PI) / sqrt(2.0);
-    for (int j = 0; j < n; ++j) { /* source */
+    for (int j = first; j < last; ++j) { /* source */
         const double *t = thrusts + 4 * j, *source = raw + FG_RAW_WIDTH * j;
         double total = t[0] + t[1] + t[2] + t[3];
         total = total > 0.0 ? total : 0.0;
         double wake_speed = 2.0 * sqrt(total / (2.0 * model->air_density * model->disk_area_total));
-        for (int i = 0; i < n; ++i) { /* receiver */
+        for (int i = first; i < last; ++i) { /* receiver */
             const double *receiver = raw + FG_RAW_WIDTH * i;
             double dz = source[FG_RAW_POSITION + 2] - receiver[FG_RAW_POSITION + 2];
             if (i == j || !(dz > 0.0)) {
@@ -165,6 +164,21 @@ void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const do
             double spread = radial / jet_radius;
             air[3 * i + 2] -= wake_speed * (wake_radius / jet_radius) * exp(-(spread * spread));
         }
+    }
+}
+
+void fgw_air_velocity_grouped(const fgw_model *model, int n, int group_size, const double *raw, const double *thrusts,
+                              const double *wind, double *air) {
+    for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) {
+            air[3 * i + k] = wind != NULL ? wind[k] : 0.0;
+        }
+    }
+    if (!model->downwash || group_size < 2) {
+        return;
+    }
+    for (int first = 0; first < n; first += group_size) {
+        add_downwash(model, first, first + group_size < n ? first + group_size : n, raw, thrusts, air);
     }
 }
 

@@ -98,6 +98,13 @@ FG_API int fgw_substep_forces(const fgw_model *model, int n, const double *raw, 
 FG_API void fgw_air_velocity(const fgw_model *model, int n, const double *raw, const double *thrusts,
                              const double *wind, double *air);
 
+/* fgw_air_velocity for n vehicles in groups of group_size (which divides n; vehicle i is in group i / group_size):
+ * a wake reaches only the vehicles of its source's group, so each group's air is that of fgw_air_velocity on the
+ * group alone, bit for bit (fgw_air_velocity is this with one group). Not exported: the tick loop, in the same
+ * binary, calls it; Python calls fgw_air_velocity group by group. */
+void fgw_air_velocity_grouped(const fgw_model *model, int n, int group_size, const double *raw, const double *thrusts,
+                              const double *wind, double *air);
+
 /* The row-major body -> world matrix (9) of a quaternion [x, y, z, w], as Bullet's btMatrix3x3::setRotation.
  * Not exported: only the tick loop, in the same binary, calls it. */
 void fgw_rotation(const double *quaternion, double *matrix);

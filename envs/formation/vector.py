@@ -1,0 +1,312 @@
+"""The formation vector env: M copies of a formation env flown as one batch, for parameter-shared training.
+
+``formation_gym.make_parallel_vec(id, num_envs=M, **kwargs)`` gives a Gymnasium
+:class:`~gymnasium.vector.VectorEnv` whose batch is agents x envs: with n agents
+per env, row ``r = e * n + a`` is agent ``a`` ("uav_a") of env ``e`` (env-major),
+so one policy acts for every agent of every env. A step takes the (M n, k)
+actions and returns the (M n, size) observations and (M n,) rewards,
+terminations and truncations; ``info`` is in Gymnasium's vector layout over the
+rows (``info[key]`` an array over the M n rows, ``info["_" + key]`` a mask of
+the rows that carry it), with the keys of the formation env's per-agent info.
+:attr:`FormationVectorEnv.num_envs` is the number of rows (M n, the batch
+size); :attr:`FormationVectorEnv.num_formations` is M.
+
+One :class:`~formation_gym.envs.vector_core.VectorCore` flies the M n vehicles
+in one flight stack, each env's n vehicles one vehicle group of the world
+(:class:`~formation_gym.envs.world.World`'s ``group_size``): the vehicles of an
+env touch each other, feel each other's downwash and are measured for
+separation, those of different envs never. A step is one action write, one call
+into the C tick loop for every vehicle, then each env's verdict by its own task
+and its observations, rewards and infos by the formation env's own code
+(:class:`~formation_gym.envs.formation.base.TeamReadout`): each env flies bit
+for bit as the formation env made alone with the same arguments and seed
+(tested through autoresets, with collisions). Episodes are the formation env's
+(one episode for the whole team: the n rows of an env end together).
+
+Gymnasium 1.x semantics, per env: ``reset(seed=s)`` seeds env e with ``s + e``
+(a list of M seeds seeds each env; a list of M n, one per row as
+stable-baselines3 hands them, seeds each env with its first row's).
+``autoreset_mode`` NEXT_STEP (default: the step after an env's episode ended
+returns its reset observations and infos, reward 0, not ended, and ignores its
+actions) or SAME_STEP (the ending step returns the reset observations, the last
+ones in ``info["final_obs"]`` (one per row, None elsewhere) and the step's info
+in ``info["final_info"]``; ``info`` itself stays the step's).
+
+Backend: the analytic one (the default here). ``backend="pybullet"`` is refused
+with a ConfigError: Bullet's 32-bit collision filter groups cannot keep many
+envs' vehicles apart while those of each env collide, and a filter per pair of
+vehicles of different envs did not fly each env bit for bit as alone (the world
+README, "Vehicle groups"). Wind is refused as in every vector env (one wind
+field would be shared by every env); ``render_mode`` is not offered.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from formation_gym.envs.arguments import flight_options, split_task_arguments
+from formation_gym.envs.core import StepResult, enum_option
+from formation_gym.envs.formation.base import FormationEnv, TeamReadout, check_team_options
+from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode
+from formation_gym.envs.formation.tasks import FormationTask, Verdict
+from formation_gym.envs.outcome import Outcome
+from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
+from formation_gym.envs.vector_core import VectorCore
+from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend
+from formation_gym.errors import ConfigError
+
+#: Why the formation vector env refuses pybullet (its ConfigError's reason).
+PYBULLET_REFUSAL = (
+    "the formation vector env flies on backend='analytic' only: Bullet's 32-bit collision filter groups cannot keep "
+    "many envs' vehicles apart while those of each env collide, and a filter per pair of vehicles of different envs "
+    "does not fly each env bit for bit as alone"
+)
+
+
+class TeamVerdicts:
+    """The verdicts of one step of M formation envs: none decided by a batch, each env's put by its own task."""
+
+    def __init__(self, count: int) -> None:
+        self.success = np.zeros(count, dtype=bool)
+        self.decided = np.zeros(count, dtype=bool)
+        self.verdicts: list[Verdict | None] = [None] * count
+
+    def put(self, env: int, verdict: Verdict) -> None:
+        self.verdicts[env] = verdict
+        self.success[env] = bool(verdict.success)
+
+
+class TeamBatch:
+    """The :class:`~formation_gym.envs.vector_core.VerdictBatch` of formation tasks: it decides no env, so each
+    env is judged by its own task (a team's verdict reads its own step trace, for the completion tick)."""
+
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> TeamVerdicts:
+        return TeamVerdicts(len(time_s))
+
+
+class FormationVectorEnv(VectorEnv):
+    """M copies of a formation env class flown as one batch of agents x envs (module docstring).
+
+    Args:
+        env_class: A task-bound formation env class (e.g.
+            :class:`~formation_gym.envs.formation.formation_swap_v0.FormationSwapEnv`).
+        num_envs: M >= 1, the formation envs (the batch has M n rows).
+        autoreset_mode: NEXT_STEP (default) or SAME_STEP.
+        observation_mode, neighbours, comm_range_m, team_weight, collision_penalty, max_cycles: As
+            :class:`~formation_gym.envs.formation.base.FormationEnv`'s.
+        **kwargs: The env class's task arguments and flight options (``backend`` defaults to "analytic" here, the
+            only one offered; ``render_mode`` is not offered), the same for every env.
+
+    Raises:
+        ConfigError: On a bad count, mode or argument, ``backend="pybullet"``, wind (and each env's own checks).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        env_class: type[FormationEnv],
+        num_envs: int,
+        *,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        observation_mode: NeighbourMode | str = NeighbourMode.RANGE,
+        neighbours: int = 3,
+        comm_range_m: float = 10.0,
+        team_weight: float = 0.5,
+        collision_penalty: float = 10.0,
+        max_cycles: int | None = None,
+        **kwargs: Any,
+    ) -> None:
+        num_envs = env_count(num_envs)
+        mode = autoreset_option(autoreset_mode)
+        if kwargs.get("render_mode") is not None:
+            raise ConfigError("render_mode", kwargs["render_mode"], "is not offered by the vector env (make one env for it)")
+        kwargs.pop("render_mode", None)
+        if enum_option(Backend, "backend", kwargs.setdefault("backend", Backend.ANALYTIC)) is not Backend.ANALYTIC:
+            raise ConfigError("backend", kwargs["backend"], PYBULLET_REFUSAL)
+        neighbour_mode = check_team_options(observation_mode, team_weight, collision_penalty, max_cycles)
+        task_class = env_class.task_class
+        if task_class is None:
+            raise ConfigError("env_class", env_class.__name__, "must be a formation env class bound to a task class")
+        task_kwargs, options = split_task_arguments(task_class, kwargs)
+        tasks: list[FormationTask] = [task_class(**task_kwargs) for _ in range(num_envs)]
+        flight = flight_options(env_class.__name__, options)
+        self.core = core = VectorCore(tasks, flight, DEFAULT_FORMATION_EFFECTS, TeamBatch())
+        per_env = core.per_env
+        self.num_formations = num_envs
+        """M, the formation envs."""
+        self.agents_per_env = per_env
+        """n, the agents of each env (rows ``e * n .. e * n + n - 1`` are env e's)."""
+        self.num_envs = num_envs * per_env
+        self.max_cycles = max_cycles
+        self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": core.agent_hz}
+        self.autoreset_mode = mode
+        self.render_mode = None
+        self.layout = FormationLayout(per_env, neighbour_mode, neighbours, comm_range_m, tasks[0].features)
+        writer = self.layout.writer(core.stack.world.spec.obstacles)
+        self.readouts = [TeamReadout(task, writer, float(team_weight), float(collision_penalty)) for task in tasks]
+        """Each env's readout (its task's view, observations, rewards and infos, as a formation env's)."""
+        self.single_observation_space = self.layout.box_space()
+        self.single_action_space = core.codec.space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._generators: list[np.random.Generator | None] = [None] * num_envs
+        self._steps = np.zeros(num_envs, dtype=np.int64)
+        """(M,) agent steps since each env's reset (for ``max_cycles``)."""
+        self._pending = np.zeros(num_envs, dtype=bool)
+        """(M,) bool: the env's episode ended last step (NEXT_STEP: it starts again at the next)."""
+        self._started = False
+
+    # ------------------------------------------------------------------ Gymnasium VectorEnv API
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        self.core.require_open("reset()")
+        seeds = self._env_seeds(seed)
+        count = self.num_formations
+        for env in range(count):
+            if seeds[env] is not None or self._generators[env] is None:
+                self._generators[env], _ = seeding.np_random(seeds[env])
+            self._reset_env(env)
+        self._pending[:] = False
+        self._started = True
+        energy = self.core.stack.meter.infos()
+        blocks, infos = zip(*(self._start(env, energy) for env in range(count)))
+        return np.concatenate(blocks), vector_infos([info for block in infos for info in block])
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        core = self.core
+        core.require_open("step()")
+        if not self._started:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        starting = self._pending  # NEXT_STEP: their episode ended last step; it starts again now
+        active = ~starting
+        core.send(actions, active)
+        step = core.advance(active)
+        self._steps += active
+        for env in np.flatnonzero(starting).tolist():
+            self._reset_env(env)
+        energy = core.stack.meter.infos()
+        separations = core.stack.run_min_separation_m
+        per_env, count = self.agents_per_env, self.num_formations
+        blocks: list[np.ndarray] = []
+        rows: list[dict[str, Any]] = []
+        rewards = np.zeros((count, per_env))
+        ended = np.zeros(count, dtype=bool)
+        terminated = np.zeros(count, dtype=bool)
+        for env in range(count):
+            if starting[env]:
+                block, infos = self._start(env, energy)
+            else:
+                result = self._limited(env, step.results[env])
+                terminated[env], ended[env] = result.terminated, result.terminated or result.truncated
+                window = slice(env * per_env, (env + 1) * per_env)
+                completion = core.completion(env, result.verdict) if result.outcome is Outcome.SUCCESS else None
+                block, reward, infos = self.readouts[env].advance(
+                    result, float(core.time_s[env]), core.stack.meter.soc[window], energy[window],
+                    float(separations[env]), completion,
+                )
+                rewards[env] = reward
+            blocks.append(block)
+            rows.extend(infos)
+        observations, infos = np.concatenate(blocks), vector_infos(rows)
+        terminations = np.repeat(terminated, per_env)
+        truncations = np.repeat(ended & ~terminated, per_env)
+        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
+            self._pending = ended
+            return observations, rewards.ravel(), terminations, truncations, infos
+        self._pending = np.zeros(count, dtype=bool)
+        if ended.any():
+            final = observations
+            observations = observations.copy()
+            restarted = np.flatnonzero(ended).tolist()
+            for env in restarted:
+                self._reset_env(env)
+            energy = core.stack.meter.infos()
+            for env in restarted:
+                observations[env * per_env : (env + 1) * per_env] = self._start(env, energy)[0]
+            ended_rows = np.repeat(ended, per_env)
+            infos["final_obs"] = np.empty(self.num_envs, dtype=object)  # one observation per row of an ended env
+            for row in np.flatnonzero(ended_rows).tolist():
+                infos["final_obs"][row] = final[row]
+            infos["_final_obs"] = ended_rows
+            step_keys = [key for key in infos if not key.startswith(("final", "_final"))]
+            infos["final_info"] = {key: infos[key] for key in step_keys}
+            infos["_final_info"] = ended_rows.copy()
+        return observations, rewards.ravel(), terminations, truncations, infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.core.close()
+
+    # ------------------------------------------------------------------ internals
+    def _env_seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        """Each env's seed: ``seed + e`` for an int, a list of M as given, or each env's first row's of a list of
+        one per row.
+
+        Raises:
+            ConfigError: A list of another length.
+        """
+        if isinstance(seed, Sequence) and len(seed) == self.num_envs:  # one per row (n >= 2: never one per env)
+            seed = list(seed)[:: self.agents_per_env]
+        return env_seeds(seed, self.num_formations)
+
+    def _reset_env(self, env: int) -> None:
+        """A new episode of env ``env`` from its generator (its vehicles, firmware, batteries; its step count)."""
+        self.core.reset_env(env, self._generators[env])
+        self._steps[env] = 0
+
+    def _start(self, env: int, energy: list[dict[str, Any]]) -> tuple[np.ndarray, list[dict[str, Any]]]:
+        """Env ``env``'s observations and agents' infos just after its reset, from the meter's ``energy`` entries
+        of every vehicle (as the formation env's ``reset`` returns them)."""
+        core, per_env = self.core, self.agents_per_env
+        window = slice(env * per_env, (env + 1) * per_env)
+        separation = core.stack.world.min_separation_m[env]
+        return self.readouts[env].start(
+            core.states_of(env), core.stack.meter.soc[window], energy[window], float(separation),
+            core.stack.status[window].tolist(),
+        )
+
+    def _limited(self, env: int, result: StepResult) -> StepResult:
+        """``result`` truncated at ``max_cycles`` steps, as the formation env truncates (an episode the step did
+        not end otherwise ends at the time limit's outcome)."""
+        if self.max_cycles is None or result.terminated or result.truncated or self._steps[env] < self.max_cycles:
+            return result
+        return dataclasses.replace(result, outcome=Outcome.TIME_LIMIT, terminated=False, truncated=True)
+
+
+def vector_infos(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """One info dict per row in Gymnasium's vector layout: per key an array over the rows (bool, int64 or float64
+    where every row's value is one, else an object array; rows without the key read None there) and its mask
+    ``"_" + key``."""
+    first = rows[0].keys()
+    if all(row.keys() == first for row in rows):  # the usual case: every row has the same keys
+        keys, masks = list(first), None
+    else:
+        keys = list(dict.fromkeys(key for row in rows for key in row))
+        masks = {key: np.array([key in row for row in rows]) for key in keys}
+    everywhere = np.ones(len(rows), dtype=bool)
+    infos: dict[str, Any] = {}
+    for key in keys:
+        infos[key] = column([row[key] for row in rows] if masks is None else [row.get(key) for row in rows])
+        infos[f"_{key}"] = everywhere if masks is None else masks[key]
+    return infos
+
+
+def column(values: list[Any]) -> np.ndarray:
+    """``values`` as an array: bool, int64 or float64 where every value is of that kind, else an object array."""
+    kinds = set(map(type, values))
+    if kinds <= {bool, np.bool_}:
+        return np.array(values, dtype=bool)
+    if kinds <= {int, np.int64}:
+        return np.array(values, dtype=np.int64)
+    if kinds <= {float, np.float64}:
+        return np.array(values, dtype=np.float64)
+    return np.fromiter(values, dtype=object, count=len(values))

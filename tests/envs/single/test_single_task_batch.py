@@ -1,0 +1,144 @@
+"""Batched task verdicts (envs/single/task.py TaskBatch and each task kind's batch): bit for bit what each task's
+own evaluate and target give, for every env they decide; the others left to their tasks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from formation_gym.envs.single.task import (
+    StepBatch, TaskBatch, distance, distances, exp_each, heading, headings, tracking_reward, wrap_angle,
+)
+from formation_gym.envs.single.tasks.hover import HOLD_RADIUS_M, HoverTask
+from formation_gym.envs.single.tasks.obstacles import ObstacleFieldTask
+from formation_gym.envs.single.tasks.route import RouteTask
+from formation_gym.envs.single.tasks.track import TrackTask
+from formation_gym.envs.single.tasks.waypoints import LinkLossTask
+from formation_gym.envs.world import VehicleStates
+from formation_gym.envs.world.states import PACKED_WIDTH
+
+COUNT = 48
+STEP_S = 0.04
+
+
+def _bits(values) -> np.ndarray:
+    return np.asarray(values, dtype=np.float64).view(np.int64)
+
+
+def test_the_array_formulas_give_the_scalar_bits():
+    rng = np.random.default_rng(0)
+    edges = [0.0, -0.0, math.pi, -math.pi, 7.0]
+    values = np.concatenate([rng.normal(0.0, 3.0, 2000), rng.normal(0.0, 1e-12, 100), edges])
+    others = rng.permutation(values)
+    np.testing.assert_array_equal(_bits(wrap_angle(values)), _bits([wrap_angle(value) for value in values.tolist()]))
+    np.testing.assert_array_equal(_bits(exp_each(-np.abs(values))), _bits([math.exp(-abs(x)) for x in values.tolist()]))
+    np.testing.assert_array_equal(
+        _bits(tracking_reward(np.abs(values), others, exp_each)),
+        _bits([tracking_reward(abs(a), b) for a, b in zip(values.tolist(), others.tolist())]),
+    )
+    quaternions = rng.normal(size=(500, 4))
+    quaternions /= np.sqrt((quaternions**2).sum(axis=1))[:, None]
+    np.testing.assert_array_equal(_bits(headings(quaternions)), _bits([heading(row) for row in quaternions.tolist()]))
+    a, b = rng.normal(0.0, 5.0, (500, 3)), rng.normal(0.0, 5.0, (500, 3))
+    expected = [distance(p, q) for p, q in zip(a.tolist(), b.tolist())]
+    np.testing.assert_array_equal(_bits(distances(a, b)), _bits(expected))
+
+
+def _states(rng: np.random.Generator, centres: np.ndarray, spread: float, yaw: float) -> np.ndarray:
+    """(COUNT, 24) packed rows: positions about ``centres`` ((COUNT, 3) m), small velocities, random attitudes but
+    for half the envs level, heading within about 0.1 rad of ``yaw``."""
+    packed = np.zeros((COUNT, PACKED_WIDTH))
+    packed[:, 0:3] = centres + rng.normal(0.0, spread, (COUNT, 3))
+    packed[:, 3:6] = rng.normal(0.0, 0.1, (COUNT, 3))
+    quaternions = rng.normal(size=(COUNT, 4))
+    half = (yaw + rng.normal(0.0, 0.1, COUNT // 2)) / 2.0
+    quaternions[: COUNT // 2] = np.stack([0.0 * half, 0.0 * half, np.sin(half), np.cos(half)], axis=1)
+    packed[:, 6:10] = quaternions / np.sqrt((quaternions**2).sum(axis=1))[:, None]
+    return packed
+
+
+def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float = 0.0) -> int:
+    """Step twin sets of ``COUNT`` tasks: one through its batch (and each undecided env through its own task),
+    one env by env, the vehicles about ``centres_of`` the tasks by ``spreads`` (m, one a step); their verdicts must
+    agree bit for bit at every step (so the batch leaves its tasks as their own evaluate does), and their targets.
+    Returns how many env-steps the batch decided."""
+    batched, single = [make() for _ in range(COUNT)], [make() for _ in range(COUNT)]
+    for env in range(COUNT):
+        batched[env].reset(np.random.default_rng(env))
+        single[env].reset(np.random.default_rng(env))
+    batch = type(batched[0]).batch_class(batched)
+    rng = np.random.default_rng(1)
+    decided = 0
+    time_s = times.copy()
+    for spread in spreads:
+        time_s = time_s + STEP_S
+        packed = _states(rng, centres_of(single), spread, yaw)
+        packed.setflags(write=False)
+        quiet = rng.uniform(size=COUNT) < 0.9
+        verdicts = batch.evaluate(time_s, packed, quiet)
+        assert not (verdicts.decided & ~quiet).any()  # only quiet envs are decided
+        decided += int(verdicts.decided.sum())
+        for env in range(COUNT):
+            states = VehicleStates.adopt(0.0, packed[env : env + 1])
+            expected = single[env].evaluate(float(time_s[env]), states, ())
+            if not verdicts.decided[env]:
+                verdicts.put(env, batched[env].evaluate(float(time_s[env]), states, ()))
+            got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
+            np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env}")
+        positions, velocities = batch.targets(time_s, VehicleStates.adopt(0.0, packed))
+        for env in range(COUNT):
+            target = single[env].target(float(time_s[env]), VehicleStates.adopt(0.0, packed[env : env + 1]))
+            np.testing.assert_array_equal(_bits(positions[env]), _bits(target.position))
+            np.testing.assert_array_equal(_bits(velocities[env]), _bits(target.velocity))
+    return decided
+
+
+def test_the_hover_batch_decides_envs_off_the_goal_and_leaves_those_that_may_hold():
+    def goals(tasks):
+        return np.tile(tasks[0].goal, (COUNT, 1))
+
+    far = _fly(HoverTask, goals, [1.0] * 3, np.zeros(COUNT), yaw=1.0)
+    assert far > 0.8 * 3 * COUNT * 0.9  # almost every quiet env is off the goal
+    # Off the goal, then on it (a third of the envs within the hold radius and yaw judge themselves): the hold
+    # is timed from the batch's last step.
+    near = _fly(HoverTask, goals, [1.0, 0.2 * HOLD_RADIUS_M], np.full(COUNT, 5.0), yaw=1.0)
+    assert near < 0.8 * 2 * COUNT
+
+
+@pytest.mark.parametrize("make", [
+    lambda: RouteTask("wp3"), lambda: ObstacleFieldTask("thesis"), lambda: ObstacleFieldTask("random", 4, 2),
+    lambda: LinkLossTask("wp4"),
+])
+def test_the_route_batch_decides_envs_that_reach_no_point(make):
+    def next_points(tasks):
+        return np.array([task.route[min(task.next_index, len(task.route) - 1)] for task in tasks])
+
+    decided = _fly(make, next_points, [0.8] * 8, np.zeros(COUNT))  # about half reach their point each step
+    assert 0 < decided < 8 * COUNT
+
+
+@pytest.mark.parametrize("reference", ["line", "spiral"])
+def test_the_track_batch_decides_envs_until_the_reference_ends_near_them(reference):
+    def reference_ends(tasks):
+        return np.tile(tasks[0].function(tasks[0].duration_s).position, (COUNT, 1))
+
+    duration = TrackTask(reference).duration_s
+    times = np.where(np.arange(COUNT) % 2 == 0, duration, np.linspace(0.0, duration, COUNT))  # half at the end
+    decided = _fly(lambda: TrackTask(reference), reference_ends, [0.06] * 3, times)
+    assert 0 < decided < 3 * COUNT
+
+
+def test_a_task_kind_that_judges_itself_is_batched_env_by_env():
+    class Stricter(HoverTask):
+        def evaluate(self, time_s, states, collisions, trace=None):
+            return super().evaluate(time_s, states, collisions, trace)._replace(success=False)
+
+    assert Stricter.batch_class is TaskBatch
+    assert ObstacleFieldTask.batch_class is RouteTask.batch_class
+    assert LinkLossTask.batch_class is not RouteTask.batch_class  # it names its own
+    tasks = [Stricter() for _ in range(3)]
+    packed = np.zeros((3, PACKED_WIDTH))
+    verdicts = Stricter.batch_class(tasks).evaluate(np.full(3, STEP_S), packed, np.ones(3, dtype=bool))
+    assert isinstance(verdicts, StepBatch) and not verdicts.decided.any()
