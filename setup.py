@@ -65,10 +65,11 @@ class BuildCTypes(build_ext):
         return super().get_ext_filename(fullname)
 
 
-#: Bit-identical results across builds: no fused multiply-add contraction, no fast-math. Hidden visibility:
+#: Bit-identical results across builds: no fused multiply-add contraction, no fast-math (so -O3 keeps IEEE
+#: semantics: its vectorised loops stay elementwise, and it never reassociates a sum). Hidden visibility:
 #: only what a header marks FG_API (formation_gym/include/fg_boundary.h) is exported.
 C_FLAGS = (
-    ["-std=c99", "-O2", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-fvisibility=hidden"]
+    ["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-fvisibility=hidden"]
     if os.name != "nt"
     else []
 )

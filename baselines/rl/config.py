@@ -15,7 +15,10 @@ Fields (YAML keys)::
                                         # native: the id's vector env, all copies in one flight stack
     eval: {every_steps: 20000, episodes: 20, success_threshold: 0.8}
                                         # and env_kwargs: the evaluation env's keywords that differ from
-                                        # training's, e.g. {backend: pybullet}
+                                        # training's, e.g. {backend: pybullet}; stop_when_solved (default
+                                        # true); stop_when_unreachable (default false): end an evaluation
+                                        # once the threshold is out of reach; precheck: a cheap flight that
+                                        # gates each evaluation, e.g. {episodes: 1, env_kwargs: {}}
 """
 
 from __future__ import annotations
@@ -53,6 +56,29 @@ def is_formation_env(env_id: str) -> bool:
 
 
 @dataclasses.dataclass(frozen=True)
+class PrecheckSettings:
+    """A cheap flight that gates each evaluation (``eval.precheck``).
+
+    Before each evaluation the deterministic policy flies ``episodes`` episodes (seeds 1000, 1001, ...) on an
+    env made with the training env's keywords updated by ``env_kwargs`` (``{}``: the training env itself,
+    e.g. the analytic backend); only when their success rate reaches ``success_threshold`` does the
+    evaluation run (the precheck itself ends at the failure that rules that out). A precheck decides nothing
+    else: the run is solved, checkpointed and stopped by the evaluations alone, so a precheck can only postpone
+    an evaluation (to the next ``every_steps``), never pass one. Each precheck is logged to
+    ``<out>/precheck.jsonl``.
+
+    Attributes:
+        episodes: Deterministic episodes per precheck.
+        success_threshold: The success rate over them that lets the evaluation run.
+        env_kwargs: Keywords of the precheck env that differ from training's.
+    """
+
+    episodes: int = 1
+    success_threshold: float = 1.0
+    env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass(frozen=True)
 class EvalSettings:
     """Evaluation during training.
 
@@ -62,15 +88,23 @@ class EvalSettings:
         success_threshold: The run counts as solved at the first evaluation whose success
             rate reaches this (training stops there when ``stop_when_solved``).
         stop_when_solved: Stop training once solved.
+        stop_when_unreachable: End an evaluation as soon as its failures rule out ``success_threshold``
+            (the rate it could still reach, every episode left a success, is below it): the run is solved at
+            the same evaluation as without it, and an unsolved evaluation costs a few episodes, not
+            ``episodes``. Its record then covers the episodes flown, and its success rate counts the
+            episodes not flown as failures (a lower bound of the full evaluation's).
         env_kwargs: Keywords of the evaluation env that differ from training's (e.g. ``{backend: pybullet}``
             for a policy trained on the analytic backend); the spaces must stay the same.
+        precheck: A cheap flight each evaluation must pass first (:class:`PrecheckSettings`); None: none.
     """
 
     every_steps: int = 20_000
     episodes: int = 20
     success_threshold: float = 0.8
     stop_when_solved: bool = True
+    stop_when_unreachable: bool = False
     env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
+    precheck: PrecheckSettings | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,6 +143,32 @@ def _positive_int(field: str, value: Any, source: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise ConfigError(field, value, "must be an integer >= 1", source)
     return value
+
+
+def _fraction(field: str, value: Any, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0:
+        raise ConfigError(field, value, "must be a number in (0, 1]", source)
+    return float(value)
+
+
+def _precheck_settings(data: Any, source: str) -> PrecheckSettings | None:
+    """``eval.precheck``: None, or a mapping of :class:`PrecheckSettings` fields."""
+    if data is None:
+        return None
+    if not isinstance(data, dict):
+        raise ConfigError("eval.precheck", data, "must be a mapping (episodes, success_threshold, env_kwargs) or null",
+                          source)
+    fields = {field.name for field in dataclasses.fields(PrecheckSettings)}
+    for key in data:
+        if key not in fields:
+            raise ConfigError(f"eval.precheck.{key}", data[key], f"unknown key; known: {', '.join(sorted(fields))}",
+                              source)
+    precheck = PrecheckSettings(**data)
+    _positive_int("eval.precheck.episodes", precheck.episodes, source)
+    _fraction("eval.precheck.success_threshold", precheck.success_threshold, source)
+    if not isinstance(precheck.env_kwargs, dict):
+        raise ConfigError("eval.precheck.env_kwargs", precheck.env_kwargs, "must be a mapping", source)
+    return precheck
 
 
 def config_from_dict(data: dict[str, Any], *, source: str, default_name: str) -> TrainConfig:
@@ -150,11 +210,13 @@ def config_from_dict(data: dict[str, Any], *, source: str, default_name: str) ->
     for key in ("every_steps", "episodes"):
         if key in eval_data:
             _positive_int(f"eval.{key}", eval_data[key], source)
+    for key in ("stop_when_solved", "stop_when_unreachable"):
+        if not isinstance(eval_data.get(key, False), bool):
+            raise ConfigError(f"eval.{key}", eval_data[key], "must be true or false", source)
     if not isinstance(eval_data.get("env_kwargs", {}), dict):
         raise ConfigError("eval.env_kwargs", eval_data["env_kwargs"], "must be a mapping", source)
-    threshold = eval_data.get("success_threshold", 0.8)
-    if isinstance(threshold, bool) or not isinstance(threshold, (int, float)) or not 0.0 < threshold <= 1.0:
-        raise ConfigError("eval.success_threshold", threshold, "must be a number in (0, 1]", source)
+    _fraction("eval.success_threshold", eval_data.get("success_threshold", 0.8), source)
+    eval_data["precheck"] = _precheck_settings(eval_data.get("precheck"), source)
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError("seed", seed, "must be an integer >= 0", source)

@@ -11,7 +11,10 @@ Torch runs :data:`TORCH_THREADS` thread(s) in this process and in every worker.
 Every ``eval.every_steps`` training steps the deterministic policy flies
 ``eval.episodes`` episodes (seeds 1000, 1001, ...) on a separate env; the
 success rate (the env's own success: ``info["outcome"] == "success"``, the
-team's ``episode_outcome`` for formations), mean return and mean energy go to
+team's ``episode_outcome`` for formations; with ``eval.stop_when_unreachable``
+the evaluation ends once its failures rule out the threshold; with
+``eval.precheck`` it runs only after the policy passes a cheap flight first,
+logged to ``<out>/precheck.jsonl``), mean return and mean energy go to
 ``<out>/eval.jsonl`` and to stdout, and the model is saved as
 ``<out>/step_<n>.zip`` (and ``best.zip`` at the best success rate so far)
 with its config sidecar. The run is *solved* at the first evaluation whose
@@ -110,9 +113,12 @@ def make_vec_env(config: TrainConfig) -> VecEnv:
 
 @dataclasses.dataclass(frozen=True)
 class Evaluation:
-    """One evaluation: success rate over the episodes, mean return (team mean for formations), mean energy, Wh."""
+    """One evaluation at ``steps`` training steps: the success rate over ``eval.episodes`` (episodes not flown,
+    after ``eval.stop_when_unreachable`` ended it, count as failures), and over the ``episodes`` flown the mean
+    return (team mean for formations), energy (Wh) and episode time (s); ``wall_s``: how long it took."""
 
     steps: int
+    episodes: int
     success_rate: float
     mean_return: float
     mean_energy_wh: float
@@ -138,19 +144,37 @@ def fly(policy: SB3Policy, env: Any, seed: int) -> tuple[bool, float, float, flo
             return info["outcome"] == "success", total, info["energy_wh"], info["time_s"]
 
 
-def evaluate(policy: SB3Policy, env: Any, episodes: int, steps: int) -> Evaluation:
+def out_of_reach(failures: int, episodes: int, threshold: float) -> bool:
+    """Whether ``failures`` failed episodes of ``episodes`` rule out a success rate of ``threshold`` (every other
+    episode a success)."""
+    return (episodes - failures) / episodes < threshold
+
+
+def evaluate(policy: SB3Policy, env: Any, episodes: int, steps: int, stop_below: float | None = None) -> Evaluation:
+    """Fly ``episodes`` deterministic episodes (seeds :data:`EVAL_SEED`, ...), fewer when ``stop_below`` is given
+    and the failures rule out a success rate of ``stop_below`` first (the episodes not flown count as failures)."""
     started = time.perf_counter()
-    results = np.array([fly(policy, env, EVAL_SEED + index) for index in range(episodes)], dtype=float)
-    return Evaluation(steps, *(float(value) for value in results.mean(axis=0)), time.perf_counter() - started)
+    flown: list[tuple[bool, float, float, float]] = []
+    for index in range(episodes):
+        flown.append(fly(policy, env, EVAL_SEED + index))
+        if stop_below is not None and out_of_reach(sum(not result[0] for result in flown), episodes, stop_below):
+            break
+    results = np.array(flown, dtype=float)
+    mean_return, mean_energy_wh, mean_time_s = (float(value) for value in results[:, 1:].mean(axis=0))
+    return Evaluation(steps, len(flown), float(results[:, 0].sum() / episodes), mean_return, mean_energy_wh,
+                      mean_time_s, time.perf_counter() - started)
 
 
 class EvalCheckpoint(BaseCallback):
-    """Evaluate, log and checkpoint every ``config.eval.every_steps`` steps; stop once solved (if asked)."""
+    """Evaluate, log and checkpoint every ``config.eval.every_steps`` steps, each evaluation gated by the
+    precheck when there is one; stop once solved (if asked)."""
 
     def __init__(self, config: TrainConfig, out: Path) -> None:
         super().__init__()
         self.config, self.out = config, out
         self.env = make_env(config, config.eval.env_kwargs)
+        precheck = config.eval.precheck
+        self.precheck_env = None if precheck is None else make_env(config, precheck.env_kwargs)
         self.best = -1.0
         self.best_at: int | None = None
         self.solved_at: int | None = None
@@ -162,11 +186,24 @@ class EvalCheckpoint(BaseCallback):
         if self.num_timesteps < self._next:
             return True
         self._next += self.config.eval.every_steps
-        return self.run_evaluation()
+        return self.run_evaluation() if self.passes_precheck() else True
+
+    def passes_precheck(self) -> bool:
+        """Fly the precheck now (logged to ``precheck.jsonl``); whether the evaluation may run (True without one)."""
+        precheck = self.config.eval.precheck
+        if precheck is None:
+            return True
+        result = evaluate(SB3Policy(self.model), self.precheck_env, precheck.episodes, self.num_timesteps,
+                          stop_below=precheck.success_threshold)
+        with (self.out / "precheck.jsonl").open("a") as log:
+            log.write(json.dumps(dataclasses.asdict(result)) + "\n")
+        return result.success_rate >= precheck.success_threshold
 
     def run_evaluation(self) -> bool:
         """Evaluate now; False when training should stop."""
-        result = evaluate(SB3Policy(self.model), self.env, self.config.eval.episodes, self.num_timesteps)
+        settings = self.config.eval
+        result = evaluate(SB3Policy(self.model), self.env, settings.episodes, self.num_timesteps,
+                          stop_below=settings.success_threshold if settings.stop_when_unreachable else None)
         self.history.append(result)
         elapsed = time.perf_counter() - self.started
         record = {**dataclasses.asdict(result), "train_wall_s": elapsed, "steps_per_s": self.num_timesteps / elapsed}
@@ -256,6 +293,8 @@ def train(config: TrainConfig, out: Path) -> dict[str, Any]:
     logger.close()
     vec.close()
     evaluations.env.close()
+    if evaluations.precheck_env is not None:
+        evaluations.precheck_env.close()
     summary = {
         "name": config.name, "env_id": config.env_id, "algo": config.algo.value, "steps": model.num_timesteps,
         "wall_s": wall, "steps_per_s": model.num_timesteps / wall, "solved_at_steps": evaluations.solved_at,

@@ -74,11 +74,18 @@ class SB3VectorEnv(VecEnv):
         """The vector-layout ``infos`` as one dict per env (the keys each env carries)."""
         keys = [key for key in infos if not key.startswith("_") and key not in ("final_obs", "final_info")]
         split: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        every_env = range(self.num_envs)
         for key in keys:
-            values, mask = infos[key], infos.get(f"_{key}")
-            for env in range(self.num_envs):
-                if mask is None or mask[env]:
-                    value = values[env]
-                    split[env][key] = value.item() if isinstance(value, np.generic) else value
+            column, mask = _per_env(infos[key]), infos.get(f"_{key}")
+            for env in every_env if mask is None else np.flatnonzero(mask).tolist():
+                split[env][key] = column[env]
         return split
+
+
+def _per_env(values: Any) -> list[Any]:
+    """``values[env]`` for every env, NumPy scalars as Python scalars: a 1-D numeric array in one ``tolist``
+    (the per-step cost of the split), anything else element by element."""
+    if isinstance(values, np.ndarray) and values.ndim == 1 and values.dtype != object:
+        return values.tolist()
+    return [value.item() if isinstance(value, np.generic) else value for value in values]
 
