@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 
 from formation_gym.errors import ConfigError
@@ -51,3 +52,11 @@ def env_seeds(seed: int | Sequence[int | None] | None, count: int) -> list[int |
     if len(seeds) != count:
         raise ConfigError("seed", seed, f"must be an int, None, or a list of {count} seeds")
     return seeds
+
+
+def reseed(generators: list[np.random.Generator | None], seeds: list[int | None]) -> None:
+    """Give env i a new episode generator from ``seeds[i]`` where one is given, or where it has none yet (a
+    reset without a seed keeps an env's generator running, as a Gymnasium env does)."""
+    for env, seed in enumerate(seeds):
+        if seed is not None or generators[env] is None:
+            generators[env], _ = seeding.np_random(seed)

@@ -48,17 +48,16 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.core import StepResult, enum_option
 from formation_gym.envs.formation.base import FormationEnv, TeamReadout, check_team_options
-from formation_gym.envs.formation.observations import FormationLayout, NeighbourMode
+from formation_gym.envs.formation.observations import FormationLayout
 from formation_gym.envs.formation.tasks import FormationTask, Verdict
 from formation_gym.envs.outcome import Outcome
-from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
+from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds, reseed
 from formation_gym.envs.vector_core import VectorCore
 from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend
 from formation_gym.errors import ConfigError
@@ -84,6 +83,11 @@ class TeamVerdicts:
         self.success[env] = bool(verdict.success)
 
 
+#: FormationEnv's own keywords (observation, reward mix, step limit) with its defaults: declared there once.
+#: (The function's own keyword defaults, not its composed signature, which adds the flight options.)
+TEAM_KEYWORDS: dict[str, Any] = dict(FormationEnv.__init__.__kwdefaults__)
+
+
 class TeamBatch:
     """The :class:`~formation_gym.envs.vector_core.VerdictBatch` of formation tasks: it decides no env, so each
     env is judged by its own task (a team's verdict reads its own step trace, for the completion tick)."""
@@ -100,10 +104,10 @@ class FormationVectorEnv(VectorEnv):
             :class:`~formation_gym.envs.formation.formation_swap_v0.FormationSwapEnv`).
         num_envs: M >= 1, the formation envs (the batch has M n rows).
         autoreset_mode: NEXT_STEP (default) or SAME_STEP.
-        observation_mode, neighbours, comm_range_m, team_weight, collision_penalty, max_cycles: As
-            :class:`~formation_gym.envs.formation.base.FormationEnv`'s.
-        **kwargs: The env class's task arguments and flight options (``backend`` defaults to "analytic" here, the
-            only one offered; ``render_mode`` is not offered), the same for every env.
+        **kwargs: The env class's arguments, the same for every env: :data:`TEAM_KEYWORDS` (with
+            :class:`~formation_gym.envs.formation.base.FormationEnv`'s defaults), the task's arguments and the
+            flight options (``backend`` defaults to "analytic" here, the only one offered; ``render_mode`` is not
+            offered).
 
     Raises:
         ConfigError: On a bad count, mode or argument, ``backend="pybullet"``, wind (and each env's own checks).
@@ -117,14 +121,11 @@ class FormationVectorEnv(VectorEnv):
         num_envs: int,
         *,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        observation_mode: NeighbourMode | str = NeighbourMode.RANGE,
-        neighbours: int = 3,
-        comm_range_m: float = 10.0,
-        team_weight: float = 0.5,
-        collision_penalty: float = 10.0,
-        max_cycles: int | None = None,
         **kwargs: Any,
     ) -> None:
+        team = {name: kwargs.pop(name, default) for name, default in TEAM_KEYWORDS.items()}
+        observation_mode, neighbours, comm_range_m = team["observation_mode"], team["neighbours"], team["comm_range_m"]
+        team_weight, collision_penalty, max_cycles = team["team_weight"], team["collision_penalty"], team["max_cycles"]
         num_envs = env_count(num_envs)
         mode = autoreset_option(autoreset_mode)
         if kwargs.get("render_mode") is not None:
@@ -172,9 +173,8 @@ class FormationVectorEnv(VectorEnv):
         self.core.require_open("reset()")
         seeds = self._env_seeds(seed)
         count = self.num_formations
+        reseed(self._generators, seeds)
         for env in range(count):
-            if seeds[env] is not None or self._generators[env] is None:
-                self._generators[env], _ = seeding.np_random(seeds[env])
             self._reset_env(env)
         self._pending[:] = False
         self._started = True

@@ -25,7 +25,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -35,7 +34,7 @@ from formation_gym.envs.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.task import SingleTask, StepBatch, distances
-from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
+from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds, reseed
 from formation_gym.envs.vector_core import VectorCore, VectorStep
 from formation_gym.envs.world import DEFAULT_EFFECTS
 from formation_gym.errors import ConfigError
@@ -105,10 +104,9 @@ class SingleUAVVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         self.core.require_open("reset()")
         seeds = env_seeds(seed, self.num_envs)
-        for env in range(self.num_envs):
-            if seeds[env] is not None or self._generators[env] is None:
-                self._generators[env], _ = seeding.np_random(seeds[env])
-            self.core.reset_env(env, self._generators[env])
+        reseed(self._generators, seeds)
+        for env, generator in enumerate(self._generators):
+            self.core.reset_env(env, generator)
         self._pending = np.zeros(self.num_envs, dtype=bool)
         self._started = True
         self._update_targets()
