@@ -117,17 +117,18 @@ class FixedBlocks:
         self.hessian = (rows, cols, values)
         self.max_speed = np.array([x.max_speed for x in tasks])
         self.max_acceleration = np.array([x.max_acceleration for x in tasks])
-        lower, upper = problem.arena_lower, problem.arena_upper
-        bounds = [arena_bounds(lower, upper, x.start, x.goal, x.max_acceleration, self.dt) for x in tasks]
+        bounds = [
+            arena_bounds(problem.arena_lower, problem.arena_upper, x.start, x.goal, x.max_acceleration, float(problem.dt))
+            for x in tasks
+        ]
         #: Bounds on the samples, (M, dim) m each.
         self.lower = np.stack([b[0] for b in bounds])
         self.upper = np.stack([b[1] for b in bounds])
 
     def box(self, reference: np.ndarray | None, trust: float) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds (M, N+1, dim) m on every sample r_t: the arena (shrunk,
-        :func:`~formation_gym.planners.optimal.tube.arena_bounds`), intersected, when ``reference`` is given, with
-        the trust region |r_t - r̄_t| <= ``trust`` per axis about the reference clipped into the arena (so the box
-        is never empty)."""
+        """Bounds (M, N+1, dim) m on every sample r_t: the arena (shrunk, :func:`~formation_gym.planners.optimal.tube.arena_bounds`), intersected, when
+        ``reference`` is given, with the trust region |r_t - r̄_t| <= ``trust`` per axis about the reference
+        clipped into the arena (so the box is never empty)."""
         shape = (self.layout.vehicles, self.layout.steps + 1, self.layout.dim)
         low = np.broadcast_to(self.lower[:, None], shape)
         high = np.broadcast_to(self.upper[:, None], shape)
