@@ -7,8 +7,9 @@ flight). A straight route (start -> goal) is bent by b sin(π s) w_v, w_v the
 horizontal unit vector to the right of r_N - r_0 and b the bend (m): vehicles
 that meet head-on on straight lines would give the linearisation no side to
 pass on; bent to the right they pass right of each other (a roundabout for a
-swap across a circle). The reference only sets where the keep-out rows are
-linearised; it need not be flyable.
+swap across a circle). The reference centres the trust region of the first
+step (which plans every vehicle alone, :mod:`.planner`) and sets where its
+obstacle rows are linearised; it need not be flyable.
 """
 
 from __future__ import annotations

@@ -7,8 +7,16 @@ e_v = r̈^v_max δt² / 8 (the most a flown step leaves its chord):
 
 * obstacle keep-out k_v = c_v + e_v, c_v the body radius (plus
   ``obstacle_margin`` where the problem sets one);
-* pair distance d_ij = d^plan_ij + e_i + e_j, d^plan_ij the problem's planning
-  separation (the thesis d_ij unless ``separation`` is set), as IRRTOPT* uses.
+* worst-case pair distance d_ij = d^plan_ij + e_i + e_j, d^plan_ij the
+  problem's planning separation (the thesis d_ij unless ``separation`` is
+  set), as IRRTOPT* uses;
+* pair row distance, per pair and step t, about a flown reference with inputs ū:
+  d^row_ij,t = d^plan_ij + min(||ū^i_t - ū^j_t|| δt² / 8 + m, e_i + e_j), m the
+  allowance margin (:meth:`KeepOut.row_distance`). The worst case is rarely
+  needed: where the reference's own relative arc allowance plus m still covers
+  the new step's, a solution of the rows is certified, and the smaller
+  distance keeps the rows (and the coupling of the vehicles) to the pairs that
+  really come close.
 
 Certificate. Step t of vehicle v is clear of obstacle o when the chord
 [r_t, r_{t+1}] keeps c_v + ||u_t|| δt² / 8 from it (a proven lower bound on the
@@ -17,9 +25,9 @@ chord distance, :meth:`~.geometry.ObstacleArrays.closest`); step t of pair
 keeps d^plan_ij + ||u^i_t - u^j_t|| δt² / 8 from the origin (exact). The flown
 arc of a step leaves its chord by at most ||u_t|| δt² / 8, so the flown arcs
 keep c_v and d^plan_ij: every certified iterate is collision-free on the
-continuous curve. (The rows below must assume the worst case ||u|| = r̈_max
-to stay linear; the certificate uses the iterate's own u, which is what lets
-an iterate with few, shallow row violations pass.)
+continuous curve. (The rows must fix their distance before the step is solved;
+the certificate uses the iterate's own u, which is what lets an iterate pass
+whose rows were linearised with the reference's allowance.)
 
 Linearisation (the convex restriction of one SCP step). With (p, q) the
 closest points of the reference chord and the obstacle, n = (p - q) / ||p - q||:
@@ -31,17 +39,18 @@ n · y <= n · q and both rows together keep the whole new chord k_v away: any
 solution of the rows is clear, whatever the reference. For a pair, with c the
 point of the reference relative chord nearest to the origin, n = c / ||c||:
 
-    n · (r^i_t - r^j_t) >= d_ij   and   n · (r^i_{t+1} - r^j_{t+1}) >= d_ij
+    n · (r^i_t - r^j_t) >= d^row_ij,t   and   n · (r^i_{t+1} - r^j_{t+1}) >= d^row_ij,t
 
 (the first-order expansion of ||r^i - r^j|| at c, a lower bound because the
-norm is convex). A reference that keeps the row distances d_ij and k_v
-satisfies its own rows (c and p are projections), so from such an iterate the
-next program is feasible without slack and the cost cannot rise. Where
-the reference chord meets the obstacle (or passes through the origin) there is
-no such n; the fallback is the horizontal direction across the chord, on the
-side of the chord's midpoint (for a pair: the relative chord's right, so that
-both vehicles keep right, the traffic rule that breaks the symmetry of
-head-on encounters).
+norm is convex). A reference that keeps the row distances satisfies its own
+rows (c and p are projections), so from such an iterate the next program is
+feasible without slack. Where the reference chord meets the obstacle (or
+passes through the origin) there is no such n; the fallback is the horizontal
+direction across the chord, on the side of the chord's midpoint (for a pair:
+the relative chord's right, so that both vehicles keep right, the traffic rule
+that breaks the symmetry of head-on encounters). :meth:`KeepOut.rows` can
+also apply the rule to pairs that pass within a fraction of d^row of each other,
+where the side the reference passes on is an accident (:mod:`.planner`).
 """
 
 from __future__ import annotations
@@ -119,7 +128,7 @@ class KeepOut:
         #: d^plan_ij, (P,) m.
         pairs = zip(self.first, self.second)
         self.separation = np.array([problem.planning_separation(int(i), int(j)) for i, j in pairs]).reshape(-1)
-        #: d_ij, (P,) m.
+        #: Worst-case d_ij, (P,) m.
         self.distance = self.separation + allowance[self.first] + allowance[self.second]
         self.obstacles = ObstacleArrays(problem.obstacles, problem.dim)
 
@@ -169,25 +178,42 @@ class KeepOut:
         for a pair), rather than the worst case r̈_max δt² / 8 that the rows must assume.
         """
         arc = between_samples_allowance(np.linalg.norm(accelerations, axis=2), self.dt)
-        relative_input = accelerations[self.first] - accelerations[self.second]
-        relative = between_samples_allowance(np.linalg.norm(relative_input, axis=2), self.dt)
-        pairs = measure.pair_gap < self.separation[:, None] + relative - CERTIFICATE_TOLERANCE
+        pairs = measure.pair_gap < self.separation[:, None] + self.pair_allowance(accelerations) - CERTIFICATE_TOLERANCE
         obstacles = measure.obstacle_gap < (self.clearance[:, None] + arc)[:, None, :] - CERTIFICATE_TOLERANCE
         return pairs, obstacles
 
-    def within(self, measure: Measure, pair_reach: float, obstacle_reach: float) -> tuple[np.ndarray, np.ndarray]:
-        """Masks of the items closer than their distance plus a reach (m): the rows worth imposing."""
-        pairs = measure.pair_gap < self.distance[:, None] + pair_reach
-        obstacles = measure.obstacle_gap < self.keep_out[:, None, None] + obstacle_reach
-        return pairs, obstacles
+    def pair_allowance(self, accelerations: np.ndarray) -> np.ndarray:
+        """||u^i_t - u^j_t|| δt² / 8 (P, N) m for inputs ``accelerations`` u (M, N, dim) m/s²: the most the flown
+        relative arc of each pair step leaves its chord."""
+        relative = np.linalg.norm(accelerations[self.first] - accelerations[self.second], axis=2)
+        return between_samples_allowance(relative, self.dt)
 
-    def rows(self, positions: np.ndarray, measure: Measure, pairs: np.ndarray, obstacles: np.ndarray) -> Rows:
-        """The linearised rows of the active ``pairs`` (P, N) and ``obstacles`` (M, O, N) about ``positions``."""
+    def row_distance(self, accelerations: np.ndarray, margin: float) -> np.ndarray:
+        """d^row_ij,t (P, N) m about a reference with inputs ``accelerations`` ū (M, N, dim) m/s²: d^plan_ij plus
+        the reference's own :meth:`pair_allowance` plus ``margin`` (m), at most the worst case d_ij."""
+        wanted = self.separation[:, None] + self.pair_allowance(accelerations) + margin
+        return np.minimum(wanted, self.distance[:, None])
+
+    def near_pairs(self, measure: Measure, distance: np.ndarray, reach: float) -> np.ndarray:
+        """Mask (P, N) of the pair steps closer than their row distance ``distance`` (P, N) plus ``reach`` (m)."""
+        return measure.pair_gap < distance + reach
+
+    def near_obstacles(self, measure: Measure, reach: float) -> np.ndarray:
+        """Mask (M, O, N) of the obstacle chords closer than k_v plus ``reach`` (m)."""
+        return measure.obstacle_gap < self.keep_out[:, None, None] + reach
+
+    def rows(
+        self, positions: np.ndarray, measure: Measure, distance: np.ndarray, pairs: np.ndarray, obstacles: np.ndarray,
+        *, rule_fraction: float = 0.0,
+    ) -> Rows:
+        """The linearised rows of the active ``pairs`` (P, N), at the row distances ``distance`` (P, N) m, and
+        ``obstacles`` (M, O, N) about ``positions``. A pair step whose reference relative chord passes within
+        ``rule_fraction`` d^row of the origin (or through it) takes the traffic rule's normal (module docstring)."""
         pair, pair_step = np.nonzero(pairs)
         closest = measure.pair_closest[pair, pair_step]
         gap = measure.pair_gap[pair, pair_step]
         normal = closest / np.maximum(gap, TINY)[:, None]
-        through = gap < TINY
+        through = gap < np.maximum(rule_fraction * distance[pair, pair_step], TINY)
         if through.any():
             relative = positions[self.first[pair[through]]] - positions[self.second[pair[through]]]
             steps = pair_step[through]
@@ -214,5 +240,5 @@ class KeepOut:
             second=np.concatenate([self.second[pair], np.full(vehicle.shape[0], -1)]),
             step=np.concatenate([pair_step, step]),
             normal=np.vstack([normal, away]).reshape(-1, self.dim),
-            offset=np.concatenate([self.distance[pair], obstacle_offset]),
+            offset=np.concatenate([distance[pair, pair_step], obstacle_offset]),
         )

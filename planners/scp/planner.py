@@ -4,14 +4,24 @@ the collision rows added incrementally, only where an iterate needs them (Chen, 
 Per iteration, about the reference r̄ (the previous iterate; first: :mod:`.guess` along :mod:`.routes`):
 
 1. measure every obstacle chord and pair chord of r̄ (:class:`~.linearise.KeepOut`);
-2. activate the pair steps whose chord is closer than d_ij + ``pair_reach`` and the obstacle steps closer
-   than k_v + √dim Δ; an active item stays active for the rest of the call;
+2. activate the obstacle steps closer than k_v + √dim Δ (they stay active for the rest of the call) and
+   the pair steps closer than their row distance d^row + ``pair_reach``, the row distance set by the
+   reference's own inputs (:meth:`~.linearise.KeepOut.row_distance`); a pair step farther than
+   d^row + ``pair_release`` is released again, so the program couples only the pairs that are close now;
 3. solve the convex program of :mod:`.program` (Clarabel, :mod:`.step`) with the active rows linearised
    about r̄, each with a slack priced ``penalty`` per metre, so that a step is always solvable when the
-   dynamics, end states and bounds are; with obstacles, each sample moves at most Δ per axis (the
-   trust region), so an obstacle without rows cannot be reached in one step;
+   dynamics, end states and bounds are; each sample moves at most Δ per axis (the trust region), so an
+   obstacle without rows cannot be reached in one step;
 4. integrate the solver's u_t exactly (``from_accelerations``) and certify the result on every chord,
    active or not (:meth:`~.linearise.KeepOut.shortfall`).
+
+The first step has no pair rows: it plans every vehicle alone around the obstacles, within the trust
+region about the first reference, which is no flown trajectory (its lock-step timing puts every crossing
+pair at its crossing point at once, where a row has no useful normal). Pair rows are linearised only about
+flown iterates, whose inputs give the row distances. In the solo plan the side on which two vehicles pass
+is an accident of their common timing (and of small offsets of their starts), so in the first step with
+pair rows a pair that comes within ``TRAFFIC_RULE_FRACTION`` d^row passes by the traffic rule (both keep
+right, :mod:`.linearise`); later steps keep the side their reference took.
 
 Convergence: two consecutive certified iterates whose costs differ by at most ``tolerance`` (relative).
 The run also ends at ``max_iterations`` or the time limit; the cheapest certified iterate is returned,
@@ -40,11 +50,14 @@ from formation_gym.planners.scp.guess import initial_reference
 from formation_gym.planners.scp.linearise import KeepOut, Rows
 from formation_gym.planners.scp.program import FixedBlocks, assemble
 from formation_gym.planners.scp.routes import first_routes
-from formation_gym.planners.scp.step import OrderingMemory, StepResult, StepStatus, solve_step
+from formation_gym.planners.scp.step import StepResult, StepStatus, solve_step
 from formation_gym.planners.trajectory import DiscreteDoubleIntegratorTrajectory
 from formation_gym.planners.verify import verified
 
 SOLVER_NAME = "CLARABEL"
+#: In the first step with pair rows, a pair that the solo plan brings within this fraction of d^row passes by
+#: the traffic rule (module docstring).
+TRAFFIC_RULE_FRACTION = 0.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -55,17 +68,23 @@ class ScpOptions:
         max_iterations: Most convex solves.
         tolerance: Relative cost change between two certified iterates at which the run has converged.
         penalty: λ, price of one metre of slack on a linearised row (cost units: Σ||u||², m²/s⁴).
-        pair_reach: Pair rows are imposed where a pair's chord comes closer than d_ij + ``pair_reach``, m
-            (0: only where the reference breaks d_ij; more rows couple the vehicles more, and the sparse
+        pair_reach: Pair rows are imposed where a pair's chord comes closer than d^row + ``pair_reach``, m
+            (0: only where the reference breaks d^row; more rows couple the vehicles more, and the sparse
             factorisation of the program fills in quickly with coupling).
-        trust_region: Δ, m, per axis and step, with obstacles only; None -> ṙ_max δt (the longest step).
+        pair_release: An active pair row is released where the pair's chord is farther than d^row +
+            ``pair_release``, m (>= ``pair_reach``; None: never, every pair row stays for the rest of the call).
+        allowance_margin: m, the pair row distance's margin over the reference's own relative arc allowance
+            (:meth:`~.linearise.KeepOut.row_distance`; the worst case d_ij caps it).
+        trust_region: Δ, m, per axis and step; None -> ṙ_max δt (the longest step).
         bend: Sideways bend of the first reference, m; None -> the largest pair distance d_ij (0 for one vehicle).
     """
 
     max_iterations: int = 30
     tolerance: float = 1e-2
     penalty: float = 1e3
-    pair_reach: float = 0.0
+    pair_reach: float = 0.2
+    pair_release: float | None = 0.5
+    allowance_margin: float = 0.1
     trust_region: float | None = None
     bend: float | None = None
 
@@ -76,10 +95,12 @@ class ScpOptions:
             raise PlannerOptionError("tolerance", self.tolerance, "must be a relative change in (0, 1)")
         if not self.penalty > 0.0:
             raise PlannerOptionError("penalty", self.penalty, "must be > 0")
-        for name in ("pair_reach", "trust_region", "bend"):
+        for name in ("pair_reach", "allowance_margin", "trust_region", "bend"):
             value = getattr(self, name)
             if value is not None and not value >= 0.0:
                 raise PlannerOptionError(name, value, "must be >= 0 m, or None")
+        if self.pair_release is not None and not self.pair_release >= self.pair_reach:
+            raise PlannerOptionError("pair_release", self.pair_release, "must be >= pair_reach (m), or None")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,15 +139,14 @@ class ScpPlanner:
         fixed = FixedBlocks(problem, steps)
         dt = fixed.dt
         longest_step = max(v.max_speed for v in problem.vehicles) * dt
-        trust = 0.0
-        if problem.obstacles:
-            trust = options.trust_region if options.trust_region is not None else longest_step
+        trust = options.trust_region if options.trust_region is not None else longest_step
         reach = math.sqrt(problem.dim) * trust
         bend = options.bend if options.bend is not None else float(keep.distance.max(initial=0.0))
         reference = initial_reference(first_routes(problem, keep.obstacles, keep.keep_out), steps, bend)
         measure = keep.measure(reference, reach)
-        active_pairs, active_obstacles = keep.within(measure, options.pair_reach, reach)
-        memory = OrderingMemory()
+        active_pairs = np.zeros(measure.pair_gap.shape, dtype=bool)
+        active_obstacles = np.zeros(measure.obstacle_gap.shape, dtype=bool)
+        distance = np.broadcast_to(keep.distance[:, None], measure.pair_gap.shape)  # d^row (P, N) m, once flown
         best: _Iterate | None = None
         previous: float | None = None
         solve_time, note, iteration = 0.0, "iteration limit", 0
@@ -135,13 +155,16 @@ class ScpPlanner:
             if left is not None and left <= 0.0:
                 note = "time limit"
                 break
-            near_pairs, near_obstacles = keep.within(measure, options.pair_reach, reach)
-            active_pairs |= near_pairs
-            active_obstacles |= near_obstacles
-            rows = keep.rows(reference, measure, active_pairs, active_obstacles)
-            step = self._step(fixed, rows, fixed.box(reference if trust else None, trust), left, memory)
+            active_obstacles |= keep.near_obstacles(measure, reach)
+            if iteration > 1:  # the first step plans every vehicle alone (module docstring)
+                if options.pair_release is not None:
+                    active_pairs &= measure.pair_gap <= distance + options.pair_release
+                active_pairs |= keep.near_pairs(measure, distance, options.pair_reach)
+            rule = TRAFFIC_RULE_FRACTION if iteration == 2 else 0.0
+            rows = keep.rows(reference, measure, distance, active_pairs, active_obstacles, rule_fraction=rule)
+            step = self._step(fixed, rows, fixed.box(reference if trust else None, trust), left)
             if step.status is StepStatus.INFEASIBLE and trust:
-                step = self._step(fixed, rows, fixed.box(None, trust), left, memory)  # the trust region's fault?
+                step = self._step(fixed, rows, fixed.box(None, trust), left)  # the trust region's fault?
             solve_time += step.solve_time_s
             if step.status is StepStatus.INFEASIBLE:
                 reason = "the end states cannot be joined in the horizon under the speed, acceleration and arena bounds"
@@ -159,6 +182,7 @@ class ScpPlanner:
                 for task, u in zip(problem.vehicles, step.accelerations)
             )
             reference = np.stack([t.positions for t in trajectories])
+            distance = keep.row_distance(step.accelerations, options.allowance_margin)
             cost = float(np.sum(step.accelerations**2))
             measure = keep.measure(reference, reach)
             short_pairs, short_obstacles = keep.shortfall(measure, step.accelerations)
@@ -191,14 +215,13 @@ class ScpPlanner:
         return verified(problem, plan)
 
     def _step(
-        self, fixed: FixedBlocks, rows: Rows, box: tuple[np.ndarray, np.ndarray], left: float | None,
-        memory: OrderingMemory,
+        self, fixed: FixedBlocks, rows: Rows, box: tuple[np.ndarray, np.ndarray], left: float | None
     ) -> StepResult:
         """One convex solve; a numerical failure is retried once with Clarabel's iterative refinement."""
         program = assemble(fixed, rows, box, self.options.penalty)
-        step = solve_step(fixed.layout, fixed.dt, program, left, memory)
+        step = solve_step(fixed.layout, fixed.dt, program, left)
         if step.status is StepStatus.FAILED:
-            step = solve_step(fixed.layout, fixed.dt, program, left, memory, refine=True)
+            step = solve_step(fixed.layout, fixed.dt, program, left, refine=True)
         return step
 
     def _failure(self, status: PlanStatus, began: float, reason: str) -> Plan:

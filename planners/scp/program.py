@@ -11,7 +11,7 @@ u_t = (ṙ_{t+1} - ṙ_t) / δt and r_{t+1} = r_t + δt (ṙ_t + ṙ_{t+1}) / 2 
     min  Σ_v Σ_t ||ṙ^v_{t+1} - ṙ^v_t||² / δt²  +  λ Σ σ          (= Σ ||u_t||² + λ Σ σ)
     s.t. r_{t+1} - r_t - δt (ṙ_t + ṙ_{t+1}) / 2 = 0;  r_0, ṙ_0, r_N, ṙ_N fixed     (zero cone)
          n · (r^i_t - r^j_t) + σ >= b, likewise at t + 1 (r^j ≡ 0 for obstacles)  (nonnegative cone)
-         lower + e <= r_t <= upper - e, with obstacles also |r_t - r̄_t| <= Δ    (nonnegative cone)
+         lower + e <= r_t <= upper - e and |r_t - r̄_t| <= Δ (the trust region)  (nonnegative cone)
          ||ṙ_t|| <= ṙ_max, ||ṙ_{t+1} - ṙ_t|| <= r̈_max δt                        (second-order cones)
 
 Clarabel's form is min ½ xᵀPx + qᵀx, A x + s = b, s ∈ K (:mod:`.step` solves
@@ -117,18 +117,17 @@ class FixedBlocks:
         self.hessian = (rows, cols, values)
         self.max_speed = np.array([x.max_speed for x in tasks])
         self.max_acceleration = np.array([x.max_acceleration for x in tasks])
-        bounds = [
-            arena_bounds(problem.arena_lower, problem.arena_upper, x.start, x.goal, x.max_acceleration, float(problem.dt))
-            for x in tasks
-        ]
+        lower, upper = problem.arena_lower, problem.arena_upper
+        bounds = [arena_bounds(lower, upper, x.start, x.goal, x.max_acceleration, self.dt) for x in tasks]
         #: Bounds on the samples, (M, dim) m each.
         self.lower = np.stack([b[0] for b in bounds])
         self.upper = np.stack([b[1] for b in bounds])
 
     def box(self, reference: np.ndarray | None, trust: float) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds (M, N+1, dim) m on every sample r_t: the arena (shrunk, :func:`~formation_gym.planners.optimal.tube.arena_bounds`), intersected, when
-        ``reference`` is given, with the trust region |r_t - r̄_t| <= ``trust`` per axis about the reference
-        clipped into the arena (so the box is never empty)."""
+        """Bounds (M, N+1, dim) m on every sample r_t: the arena (shrunk,
+        :func:`~formation_gym.planners.optimal.tube.arena_bounds`), intersected, when ``reference`` is given, with
+        the trust region |r_t - r̄_t| <= ``trust`` per axis about the reference clipped into the arena (so the box
+        is never empty)."""
         shape = (self.layout.vehicles, self.layout.steps + 1, self.layout.dim)
         low = np.broadcast_to(self.lower[:, None], shape)
         high = np.broadcast_to(self.upper[:, None], shape)

@@ -109,6 +109,8 @@ def test_ill_posed_input_raises_typed_errors() -> None:
         make_planner("scp").plan(routed)
     with pytest.raises(PlannerOptionError, match="tolerance"):
         make_planner("scp", tolerance=0.0)
+    with pytest.raises(PlannerOptionError, match="pair_release"):
+        make_planner("scp", pair_reach=0.5, pair_release=0.2)
 
 
 def test_same_input_same_plan_bit_for_bit() -> None:
@@ -162,10 +164,37 @@ def test_a_clear_reference_meets_its_own_rows() -> None:
     keep = KeepOut(problem, positions.shape[1] - 1)
     measure = keep.measure(positions, 0.0)
     every_pair = np.ones(measure.pair_gap.shape, dtype=bool)
-    rows = keep.rows(positions, measure, every_pair, np.zeros(measure.obstacle_gap.shape, dtype=bool))
-    clear = measure.pair_gap.ravel() >= keep.distance.repeat(measure.pair_gap.shape[1])
+    distance = keep.row_distance(np.stack([t.accelerations for t in plan.trajectories]), 0.0)
+    rows = keep.rows(positions, measure, distance, every_pair, np.zeros(measure.obstacle_gap.shape, dtype=bool))
+    clear = measure.pair_gap.ravel() >= distance.ravel()
     assert clear.any()
     for shift in (0, 1):
         relative = positions[rows.first, rows.step + shift] - positions[rows.second, rows.step + shift]
         residual = np.einsum("kd,kd->k", rows.normal, relative) - rows.offset
         assert residual[clear].min() >= -1e-9
+
+
+def test_pair_row_distances_follow_the_reference_inputs_up_to_the_worst_case() -> None:
+    """d^row = d^plan + ||ū^i - ū^j|| δt² / 8 + margin, capped at the worst-case d_ij = d^plan + e_i + e_j."""
+    problem = dataclasses.replace(swap_problem(3), separation=0.5)  # δt = 0.5 s, r̈_max = 2 m/s²
+    keep = KeepOut(problem, 4)
+    worst = 0.5 + 2 * 2.0 * 0.5**2 / 8.0
+    inputs = np.zeros((3, 4, 2))
+    inputs[0, 1] = (1.0, 0.0)  # pair (0, 1), step 1: ||ū^0 - ū^1|| = 1 m/s²
+    inputs[0, 2], inputs[1, 2] = (2.0, 0.0), (-2.0, 0.0)  # pair (0, 1), step 2: 4 m/s², the most r̈_max allows
+    distance = keep.row_distance(inputs, 0.05)
+    pair = {(int(i), int(j)): k for k, (i, j) in enumerate(zip(keep.first, keep.second))}
+    assert keep.distance == pytest.approx(np.full(3, worst))
+    assert distance[pair[(1, 2)], 0] == pytest.approx(0.5 + 0.05)  # equal inputs: no relative arc
+    assert distance[pair[(0, 1)], 1] == pytest.approx(0.5 + 1.0 * 0.5**2 / 8.0 + 0.05)
+    assert distance[pair[(0, 1)], 2] == pytest.approx(worst)  # 0.5 + 0.125 + 0.05 would exceed d_ij
+    assert np.all(distance <= keep.distance[:, None])
+
+
+def test_a_32_uav_field_couples_only_the_close_pairs() -> None:
+    """The 32-UAV bench field plans, verified, and far fewer pair steps are coupled than exist."""
+    problem = dataclasses.replace(random_field(10, 32, np.random.default_rng(4), size=40.0, dt=1.0), separation=0.5)
+    plan = make_planner("scp").plan(problem)
+    assert plan.status is PlanStatus.FEASIBLE and plan.verification.ok, plan.reason
+    steps = plan.trajectories[0].accelerations.shape[0]
+    assert plan.details["active_pair_steps"] < 0.05 * (32 * 31 / 2) * steps
