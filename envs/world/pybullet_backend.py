@@ -13,12 +13,16 @@ instead of five.
 With ``vehicle_contacts=False`` the vehicles pass through each other: their collision filter mask leaves out the
 group they are in (pybullet's default group of a dynamic body), so Bullet never pairs two vehicles, while each
 vehicle still collides with the ground and the obstacles (static bodies, in the static group). The vehicles of
-independent envs flown in one world overlap in space so.
+independent envs flown in one world overlap in space so. Bullet's broadphase still sorts every overlapping pair of
+bounding boxes before its filter drops it, O(N^2) per step for N vehicles at one spot (a vector env's envs all start
+at the task's start); such vehicles may be spread over several clients of ``vehicles_per_client`` each (every client
+holds the ground and the obstacles too). A vehicle that pairs with no other vehicle flies the same bits in any
+client, as it does in a world of its own.
 
 The backend owns its client by identity: pybullet hands a disconnected client's id to the next
-connection, so the backend keeps the C handle behind its id (where
-:mod:`~formation_gym.envs.world.bullet_c_api` finds the client table) and disconnects only that
-connection, once, on :meth:`PybulletBackend.close` or when the backend is garbage-collected unclosed.
+connection, so the backend keeps the C handle behind each id (where
+:mod:`~formation_gym.envs.world.bullet_c_api` finds the client table) and disconnects only those
+connections, once, on :meth:`PybulletBackend.close` or when the backend is garbage-collected unclosed.
 After that its :attr:`~PybulletBackend.client` raises :class:`~formation_gym.errors.EnvClosedError`.
 """
 
@@ -35,7 +39,7 @@ from formation_gym.envs.world.bullet_c_api import BulletCApi, lookup
 from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, SphereObstacle, WorldSpec
 from formation_gym.envs.world.states import CollisionKind
 from formation_gym.envs.world.urdf import vehicle_urdf_path
-from formation_gym.errors import EnvClosedError, FormationGymError
+from formation_gym.errors import ConfigError, EnvClosedError, FormationGymError
 from formation_gym.vehicles import GRAVITY, VehicleParams
 
 _OBSTACLE_RGBA = (0.55, 0.55, 0.6, 1.0)
@@ -64,7 +68,7 @@ def _disconnect(client: int, api: BulletCApi | None, handle: int) -> None:
 
 
 class PybulletBackend:
-    """A pybullet client holding the world.
+    """The pybullet clients holding the world: one, or with ``vehicles_per_client`` as many as it takes.
 
     Args:
         vehicle: Parameters of every vehicle (identical airframes).
@@ -73,65 +77,107 @@ class PybulletBackend:
         substep_dt: Bullet's fixed time step, s.
         gui: Open the pybullet GUI instead of the headless DIRECT mode.
         vehicle_contacts: Let vehicles collide with each other (else they pass through each other).
+        vehicles_per_client: Spread the vehicles over clients of this many each, vehicle i in client
+            i // vehicles_per_client (None: one client; only without vehicle contacts or the GUI).
 
     Raises:
-        ConfigError: ``gui`` without a display (see :func:`~formation_gym.envs.world.camera.require_display`).
+        ConfigError: ``gui`` without a display (see :func:`~formation_gym.envs.world.camera.require_display`), or
+            ``vehicles_per_client`` below 1 or with vehicle contacts or the GUI.
     """
 
     def __init__(
         self, vehicle: VehicleParams, num_vehicles: int, spec: WorldSpec, substep_dt: float, *, gui: bool = False,
-        vehicle_contacts: bool = True,
+        vehicle_contacts: bool = True, vehicles_per_client: int | None = None,
     ) -> None:
         if gui:
             require_display("gui", gui)
+        if vehicles_per_client is not None and (vehicles_per_client < 1 or vehicle_contacts or gui):
+            raise ConfigError("vehicles_per_client", vehicles_per_client,
+                              "must be None, or >= 1 for vehicles that never touch, without the GUI")
+        self.vehicles_per_client = max(num_vehicles, 1) if vehicles_per_client is None else vehicles_per_client
+        """Vehicles in each client (the last may hold fewer)."""
+        self._clients: list[int] = []
+        self._releases: list[weakref.finalize] = []
+        self.bodies: list[int] = []
+        """Each vehicle's body id in its client (:meth:`client_of`)."""
+        for first in range(0, max(num_vehicles, 1), self.vehicles_per_client):
+            count = min(self.vehicles_per_client, num_vehicles - first)
+            cid = self._connect(gui, substep_dt)
+            self._kinds = self._add_statics(cid, spec)
+            self.bodies += self._add_vehicles(cid, vehicle, count, vehicle_contacts)
+        for index, body in enumerate(self.bodies[: self.vehicles_per_client]):
+            self._kinds[body] = (CollisionKind.VEHICLE, index)
+
+    def _connect(self, gui: bool, substep_dt: float) -> int:
+        """A new client stepping ``substep_dt`` s under gravity, never in real time (its id)."""
         cid = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if cid < 0:
             raise FormationGymError("pybullet could not connect a physics client (too many open: close() unused envs)")
         api = lookup().api
-        self._client = cid
+        self._clients.append(cid)
         # Bound to the id and handle, not to self: it runs once, on close() or when the backend is collected.
-        self._release = weakref.finalize(self, _disconnect, cid, api, api.handle(cid) if api is not None else 0)
+        self._releases.append(weakref.finalize(self, _disconnect, cid, api, api.handle(cid) if api is not None else 0))
         pybullet.setRealTimeSimulation(0, physicsClientId=cid)
         pybullet.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=cid)
         pybullet.setTimeStep(substep_dt, physicsClientId=cid)
         pybullet.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=cid)
-        self._kinds: dict[int, tuple[CollisionKind, int]] = {}
+        return cid
+
+    def _add_statics(self, cid: int, spec: WorldSpec) -> dict[int, tuple[CollisionKind, int]]:
+        """The ground and the obstacles into client ``cid`` (their body ids, the same in every client)."""
+        kinds: dict[int, tuple[CollisionKind, int]] = {}
         if spec.ground:
             plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=cid)
-            ground = pybullet.createMultiBody(0.0, plane, physicsClientId=cid)
-            self._kinds[ground] = (CollisionKind.GROUND, -1)
+            kinds[pybullet.createMultiBody(0.0, plane, physicsClientId=cid)] = (CollisionKind.GROUND, -1)
         for index, obstacle in enumerate(spec.obstacles):
-            self._kinds[self._add_obstacle(obstacle)] = (CollisionKind.OBSTACLE, index)
+            kinds[self._add_obstacle(cid, obstacle)] = (CollisionKind.OBSTACLE, index)
+        return kinds
+
+    @staticmethod
+    def _add_vehicles(cid: int, vehicle: VehicleParams, count: int, vehicle_contacts: bool) -> list[int]:
+        """``count`` vehicles into client ``cid`` at the origin (their body ids)."""
         urdf = str(vehicle_urdf_path(vehicle))
-        self.bodies: list[int] = []
-        for index in range(num_vehicles):
-            body = pybullet.loadURDF(
-                urdf, [0.0, 0.0, 0.0], flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
-            )
+        bodies = []
+        for _ in range(count):
+            body = pybullet.loadURDF(urdf, [0.0, 0.0, 0.0], flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
             # Bullet damps multibodies by default (0.04): a quad in still air has no such damping.
             pybullet.changeDynamics(body, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid)
             if not vehicle_contacts:
                 pybullet.setCollisionFilterGroupMask(body, -1, _DEFAULT_FILTER, _ALL_FILTER ^ _DEFAULT_FILTER, physicsClientId=cid)
-            self.bodies.append(body)
-            self._kinds[body] = (CollisionKind.VEHICLE, index)
+            bodies.append(body)
+        return bodies
+
+    @property
+    def clients(self) -> tuple[int, ...]:
+        """The pybullet client ids of this world, in vehicle order.
+
+        Raises:
+            EnvClosedError: After :meth:`close` (the ids may belong to other worlds by now).
+        """
+        if not self._releases[0].alive:
+            raise EnvClosedError("a pybullet call")
+        return tuple(self._clients)
 
     @property
     def client(self) -> int:
-        """The pybullet client id of this world.
+        """The pybullet client id of this world (its first, with several: that of the first vehicles).
 
         Raises:
             EnvClosedError: After :meth:`close` (the id may belong to another world by now).
         """
-        if not self._release.alive:
-            raise EnvClosedError("a pybullet call")
-        return self._client
+        return self.clients[0]
+
+    def client_of(self, index: int) -> int:
+        """The client id holding vehicle ``index``."""
+        return self.clients[index // self.vehicles_per_client]
 
     def body_kinds(self) -> dict[int, tuple[CollisionKind, int]]:
-        """What each pybullet body id is: the ground, obstacle ``index`` or vehicle ``index`` (-1 for the ground)."""
+        """What each pybullet body id of a client is, alike in every client: the ground, obstacle ``index`` or
+        vehicle ``index`` within its client (-1 for the ground)."""
         return dict(self._kinds)
 
-    def _add_obstacle(self, obstacle: BoxObstacle | CylinderObstacle | SphereObstacle) -> int:
-        cid = self.client
+    @staticmethod
+    def _add_obstacle(cid: int, obstacle: BoxObstacle | CylinderObstacle | SphereObstacle) -> int:
         if isinstance(obstacle, BoxObstacle):
             lower, upper = np.array(obstacle.lower), np.array(obstacle.upper)
             shape_args = {"shapeType": pybullet.GEOM_BOX, "halfExtents": ((upper - lower) / 2).tolist()}
@@ -165,17 +211,19 @@ class PybulletBackend:
 
         Bullet keeps contact manifolds (points and cached impulses) across a pose reset, so an episode
         starting where the last one touched the ground would differ from a fresh world. Parking the
-        bodies far apart and refreshing the contacts drops every old point of theirs first.
+        bodies far apart and refreshing the contacts of their clients drops every old point of theirs first.
         """
-        cid = self.client
+        clients = [self.client_of(index) for index in indices]
         bodies = [self.bodies[index] for index in indices]
-        for index, body in zip(indices, bodies):
+        for index, body, cid in zip(indices, bodies, clients):
             pybullet.resetBasePositionAndOrientation(body, (_PARKING_M + 10.0 * index, 0.0, _PARKING_M), (0.0, 0.0, 0.0, 1.0), cid)
-        pybullet.performCollisionDetection(cid)
-        for body, position, quaternion in zip(bodies, positions.tolist(), quaternions.tolist()):
+        for cid in dict.fromkeys(clients):
+            pybullet.performCollisionDetection(cid)
+        for body, cid, position, quaternion in zip(bodies, clients, positions.tolist(), quaternions.tolist()):
             pybullet.resetBasePositionAndOrientation(body, position, quaternion, physicsClientId=cid)
             pybullet.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=cid)
 
     def close(self) -> None:
-        """Disconnect the client (once; later calls do nothing)."""
-        self._release()
+        """Disconnect the clients (once; later calls do nothing)."""
+        for release in self._releases:
+            release()

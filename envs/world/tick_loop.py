@@ -158,7 +158,9 @@ class TickLoop:
             for body, (kind, index) in kinds.items():
                 codes[body], indices[body] = KIND_CODES[kind], index
             self._loop = _tick_loop.Loop(
-                *common, pybullet=(pybullet, bodies.client, tuple(bodies.bodies), tuple(codes), tuple(indices), screen.arguments),
+                *common,
+                pybullet=(pybullet, bodies.clients, bodies.vehicles_per_client, tuple(bodies.bodies), tuple(codes),
+                          tuple(indices), screen.arguments),
                 **groups,
             )
             self._pybullet = bodies
@@ -179,7 +181,8 @@ class TickLoop:
         if found.api is None:
             self.c_api_note = found.reason
         else:
-            self._loop.use_c_api(found.api.loop_arguments(backend.client))
+            arguments = [found.api.loop_arguments(client) for client in backend.clients]
+            self._loop.use_c_api((tuple(slot for slot, *_ in arguments), *arguments[0][1:]))
             if not self._c_api_agrees():
                 self._loop.use_c_api(None)
                 self.c_api_note = "pybullet's C API did not read the states its Python functions read"
@@ -203,8 +206,9 @@ class TickLoop:
             self._loop.read()
         except RuntimeError:
             return False
-        client = self._pybullet.client
-        for row, body in zip(self._raw, self._pybullet.bodies):
+        backend = self._pybullet
+        for index, (row, body) in enumerate(zip(self._raw, backend.bodies)):
+            client = backend.client_of(index)
             position, quaternion = pybullet.getBasePositionAndOrientation(body, physicsClientId=client)
             velocity, angular = pybullet.getBaseVelocity(body, physicsClientId=client)
             if row[:13].tolist() != [*position, *velocity, *quaternion, *angular]:

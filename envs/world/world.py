@@ -78,6 +78,12 @@ CONTACT_SCREEN_MARGIN_M = 0.1
 #: tick by tick. Runs stay deterministic; set this to False for the unswitched world.
 GROUND_PAIR_SWITCH = True
 
+#: Vehicles per pybullet client in a world of several vehicle groups (of one each on pybullet: a vector env's envs;
+#: without the GUI): Bullet's broadphase sorts every overlapping pair of bounding boxes before the collision filter drops it,
+#: so N vehicles at one spot (a vector env's envs at their task's start) cost O(N^2) per step in one client; in
+#: clients of this many, O(N). Each client steps once per substep, which is what bounds it below.
+VEHICLES_PER_CLIENT = 8
+
 #: Controller period of the thesis autopilot, s (250 Hz).
 DEFAULT_DT = 0.004
 
@@ -102,7 +108,8 @@ class World:
             ``i // g == j // g``: the vehicles of the envs of a vector env, each env one group, fly in one world
             as each env's alone would, bit for bit. With g < N, :meth:`fly` and :attr:`min_separation_m` give
             one separation per group (an (N / g,) array). On pybullet, groups of one use a collision filter mask
-            (as ``vehicle_contacts=False``); groups of 1 < g < N are refused (``ConfigError``): Bullet's 32-bit
+            (as ``vehicle_contacts=False``) and fly in pybullet clients of :data:`VEHICLES_PER_CLIENT` vehicles
+            (the same bits as in one); groups of 1 < g < N are refused (``ConfigError``): Bullet's 32-bit
             collision filter groups cannot keep many groups apart, and a filter per pair of vehicles of different
             groups did not fly each group bit for bit as its own world (the world README, "Vehicle groups").
 
@@ -166,7 +173,8 @@ class World:
         self.backend: PybulletBackend | AnalyticBackend
         if self.backend_kind is Backend.PYBULLET:
             self.backend = PybulletBackend(
-                self.vehicle, num_vehicles, self.spec, substep_dt, gui=gui, vehicle_contacts=pairs_touch
+                self.vehicle, num_vehicles, self.spec, substep_dt, gui=gui, vehicle_contacts=pairs_touch,
+                vehicles_per_client=VEHICLES_PER_CLIENT if grouped and not gui else None,
             )
         else:
             self.backend = AnalyticBackend(

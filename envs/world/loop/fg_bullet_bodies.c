@@ -13,11 +13,18 @@
  * pybullet's collision filter (bullet_bodies.ground_body), which spares Bullet a narrowphase test per vehicle and
  * step. Since pybullet hands a disconnected client's id to the next connection, the C API path refuses a table
  * entry holding another handle than the one it was given: a loop never steps a client it was not built for.
+ * The vehicles may be spread over several clients (bullet_client): each vehicle's commands go to its own client,
+ * every client steps once per substep, and each lists its own contacts.
  */
 #include "fg_loop.h"
 
 #include <math.h>
 #include <string.h>
+
+/* The client holding vehicle i. */
+static bullet_client *client_of(const bullet_bodies *bullet, int i) {
+    return bullet->clients + i / bullet->per_client;
+}
 
 static int call_ignoring_result(PyObject *function, PyObject *const *args, size_t count) {
     PyObject *result = PyObject_Vectorcall(function, args, count, NULL);
@@ -67,7 +74,8 @@ static int read_states_c(Loop *self) {
     bullet_bodies *bullet = &self->bullet;
     for (int i = 0; i < self->n; ++i) {
         double *row = self->raw + FG_RAW_WIDTH * i;
-        b3_handle status = bullet->c_api.submit(bullet->client, bullet->c_api.state_command(bullet->client, bullet->body_ids[i]));
+        b3_handle client = client_of(bullet, i)->handle;
+        b3_handle status = bullet->c_api.submit(client, bullet->c_api.state_command(client, bullet->body_ids[i]));
         const double *q = NULL, *q_dot = NULL;
         if (!bullet->c_api.read_state(status, NULL, NULL, NULL, NULL, &q, &q_dot, NULL)) {
             PyErr_SetString(PyExc_RuntimeError, "pybullet's state request for a vehicle failed");
@@ -90,10 +98,9 @@ int bullet_read(Loop *self) {
     }
     for (int i = 0; i < self->n; ++i) {
         double *row = self->raw + FG_RAW_WIDTH * i;
-        PyObject *body = PyTuple_GET_ITEM(bullet->bodies, i);
-        if (read_pair(bullet->api.pose, body, bullet->api.client, 3, row + FG_RAW_POSITION, 4, row + FG_RAW_QUATERNION) ||
-            read_pair(bullet->api.velocity, body, bullet->api.client, 3, row + FG_RAW_VELOCITY, 3,
-                      row + FG_RAW_ANGULAR_VELOCITY)) {
+        PyObject *body = PyTuple_GET_ITEM(bullet->bodies, i), *client = client_of(bullet, i)->id;
+        if (read_pair(bullet->api.pose, body, client, 3, row + FG_RAW_POSITION, 4, row + FG_RAW_QUATERNION) ||
+            read_pair(bullet->api.velocity, body, client, 3, row + FG_RAW_VELOCITY, 3, row + FG_RAW_ANGULAR_VELOCITY)) {
             return -1;
         }
         fgw_rotation(row + FG_RAW_QUATERNION, row + FG_RAW_ROTATION);
@@ -108,12 +115,13 @@ static void apply_wrenches_c(Loop *self) {
     static const double origin[3] = {0.0, 0.0, 0.0};
     bullet_bodies *bullet = &self->bullet;
     for (int i = 0; i < self->n; ++i) {
-        b3_handle command = bullet->c_api.force_command(bullet->client);
+        b3_handle client = client_of(bullet, i)->handle;
+        b3_handle command = bullet->c_api.force_command(client);
         bullet->c_api.add_force(command, bullet->body_ids[i], -1, self->force + 3 * i, origin, bullet->c_api.link_frame);
-        bullet->c_api.submit(bullet->client, command);
-        command = bullet->c_api.force_command(bullet->client);
+        bullet->c_api.submit(client, command);
+        command = bullet->c_api.force_command(client);
         bullet->c_api.add_torque(command, bullet->body_ids[i], -1, self->torque + 3 * i, bullet->c_api.link_frame);
-        bullet->c_api.submit(bullet->client, command);
+        bullet->c_api.submit(client, command);
     }
 }
 
@@ -124,13 +132,13 @@ static int apply_wrenches(Loop *self) {
         return 0;
     }
     for (int i = 0; i < self->n; ++i) {
-        PyObject *body = PyTuple_GET_ITEM(bullet->bodies, i);
+        PyObject *body = PyTuple_GET_ITEM(bullet->bodies, i), *client = client_of(bullet, i)->id;
         PyObject *force = vector3(self->force + 3 * i), *torque = vector3(self->torque + 3 * i);
         int status = -1;
         if (force != NULL && torque != NULL) {
             PyObject *force_args[6] = {body, bullet->api.base_link, force, bullet->api.origin, bullet->api.link_frame,
-                                       bullet->api.client};
-            PyObject *torque_args[5] = {body, bullet->api.base_link, torque, bullet->api.link_frame, bullet->api.client};
+                                       client};
+            PyObject *torque_args[5] = {body, bullet->api.base_link, torque, bullet->api.link_frame, client};
             status = call_ignoring_result(bullet->api.apply_force, force_args, 6) ||
                      call_ignoring_result(bullet->api.apply_torque, torque_args, 5);
         }
@@ -143,17 +151,21 @@ static int apply_wrenches(Loop *self) {
     return 0;
 }
 
+/* The wrenches, then one step of every client. */
 int bullet_step(Loop *self) {
     bullet_bodies *bullet = &self->bullet;
     if (apply_wrenches(self)) {
         return -1;
     }
-    if (bullet->client != NULL) {
-        bullet->c_api.submit(bullet->client, bullet->c_api.step_command(bullet->client));
-        return 0;
+    for (int c = 0; c < bullet->client_count; ++c) {
+        bullet_client *client = bullet->clients + c;
+        if (bullet->client != NULL) {
+            bullet->c_api.submit(client->handle, bullet->c_api.step_command(client->handle));
+        } else if (call_ignoring_result(bullet->api.step_simulation, &client->id, 1)) {
+            return -1;
+        }
     }
-    PyObject *args[1] = {bullet->api.client};
-    return call_ignoring_result(bullet->api.step_simulation, args, 1);
+    return 0;
 }
 
 static int vehicle_of(const bullet_bodies *bullet, long body) {
@@ -167,15 +179,16 @@ static int vehicle_of(const bullet_bodies *bullet, long body) {
 static int set_ground_pair(Loop *self, int i, int on) {
     bullet_bodies *bullet = &self->bullet;
     if (bullet->client != NULL) {
-        b3_handle command = bullet->c_api.filter_command(bullet->client);
+        b3_handle client = client_of(bullet, i)->handle;
+        b3_handle command = bullet->c_api.filter_command(client);
         bullet->c_api.filter_pair(command, bullet->body_ids[i], bullet->ground_body, -1, -1, on);
-        bullet->c_api.submit(bullet->client, command);
+        bullet->c_api.submit(client, command);
     } else {
         PyObject *ground = PyLong_FromLong(bullet->ground_body), *enable = PyLong_FromLong(on);
         int status = -1;
         if (ground != NULL && enable != NULL) {
             PyObject *args[6] = {PyTuple_GET_ITEM(bullet->bodies, i), ground, bullet->api.base_link,
-                                 bullet->api.base_link, enable, bullet->api.client};
+                                 bullet->api.base_link, enable, client_of(bullet, i)->id};
             status = call_ignoring_result(bullet->api.filter_pair, args, 6);
         }
         Py_XDECREF(ground);
@@ -200,11 +213,11 @@ int bullet_switch_ground_pairs(Loop *self) {
     return 0;
 }
 
-/* Whether some vehicle may touch something (the contact screen in bullet_bodies). */
-static int contact_possible(const Loop *self) {
+/* Whether some vehicle of first .. end - 1 may touch something (the contact screen in bullet_bodies). */
+static int contact_possible(const Loop *self, int first, int end) {
     const bullet_bodies *bullet = &self->bullet;
     double reach = bullet->reach;
-    for (int i = 0; i < self->n; ++i) {
+    for (int i = first; i < end; ++i) {
         const double *p = self->raw + FG_RAW_WIDTH * i + FG_RAW_POSITION;
         int group_end = (i / self->group_size + 1) * self->group_size; /* the vehicles of i's group after i */
         if (bullet->ground && p[2] <= reach) {
@@ -233,14 +246,15 @@ static int contact_possible(const Loop *self) {
     return 0;
 }
 
-/* Each side of each contact pybullet lists (when the screen allows one). */
-int bullet_contacts(Loop *self, int tick, PyObject *events) {
+/* Each side of each contact that client c lists (when the screen allows one for its vehicles). */
+static int client_contacts(Loop *self, int c, int tick, PyObject *events) {
     bullet_bodies *bullet = &self->bullet;
-    if (!contact_possible(self)) {
+    int first = c * bullet->per_client, end = first + bullet->per_client < self->n ? first + bullet->per_client : self->n;
+    if (!contact_possible(self, first, end)) {
         return 0;
     }
     PyObject *args[5] = {bullet->api.any_body, bullet->api.any_body, bullet->api.any_link, bullet->api.any_link,
-                         bullet->api.client};
+                         bullet->clients[c].id};
     PyObject *points = PyObject_Vectorcall(bullet->api.contacts, args, 5, NULL);
     if (points == NULL) {
         return -1;
@@ -257,8 +271,8 @@ int bullet_contacts(Loop *self, int tick, PyObject *events) {
                 if (vehicle < 0 || other < 0 || other >= bullet->body_count || bullet->body_kind[other] < 0) {
                     continue;
                 }
-                status = loop_append_contact(self, events, tick, vehicle, bullet->body_kind[other],
-                                             bullet->body_index[other]);
+                int other_index = bullet->body_index[other] + (bullet->body_kind[other] == FGW_CONTACT_VEHICLE ? first : 0);
+                status = loop_append_contact(self, events, tick, first + vehicle, bullet->body_kind[other], other_index);
             }
         }
     }
@@ -266,26 +280,58 @@ int bullet_contacts(Loop *self, int tick, PyObject *events) {
     return status || PyErr_Occurred() ? -1 : 0;
 }
 
-/* The b3 client for this call: NULL while the Python functions are used; an error once pybullet disconnected the
+/* Each side of each contact every client lists, client by client. */
+int bullet_contacts(Loop *self, int tick, PyObject *events) {
+    for (int c = 0; c < self->bullet.client_count; ++c) {
+        if (client_contacts(self, c, tick, events)) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The b3 handles for this call: NULL while the Python functions are used; an error once pybullet disconnected a
  * client (its id may hold another connection by now). */
 int bullet_connect(Loop *self) {
     bullet_bodies *bullet = &self->bullet;
     bullet->client = NULL;
-    if (bullet->c_api.slot == NULL) {
+    if (!bullet->c_api.on) {
         return 0;
     }
-    b3_handle client = *bullet->c_api.slot;
-    if (client == NULL || client != bullet->c_api.owned || !bullet->c_api.can_submit(client)) {
-        PyErr_SetString(PyExc_RuntimeError, "the pybullet client of this world is not connected");
-        return -1;
+    for (int c = 0; c < bullet->client_count; ++c) {
+        bullet_client *client = bullet->clients + c;
+        b3_handle handle = *client->slot;
+        if (handle == NULL || handle != client->owned || !bullet->c_api.can_submit(handle)) {
+            PyErr_SetString(PyExc_RuntimeError, "the pybullet client of this world is not connected");
+            return -1;
+        }
+        client->handle = handle;
     }
-    bullet->client = client;
+    bullet->client = bullet->clients[0].handle;
     return 0;
 }
 
-/* use_c_api(None) or use_c_api((client slot, link frame flag, can_submit, force_command, add_force, add_torque,
+/* The clients' table entries of use_c_api's slots (a tuple, one per client), and the handles they hold now. */
+static int take_slots(bullet_bodies *bullet, PyObject *slots) {
+    if (!PyTuple_Check(slots) || PyTuple_GET_SIZE(slots) != bullet->client_count) {
+        PyErr_SetString(PyExc_ValueError, "use_c_api: one client slot per client");
+        return -1;
+    }
+    for (int c = 0; c < bullet->client_count; ++c) {
+        b3_handle *slot = loop_pointer(PyTuple_GET_ITEM(slots, c));
+        if (slot == NULL) {
+            if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "use_c_api: a client slot is missing");
+            return -1;
+        }
+        bullet->clients[c].slot = slot;
+        bullet->clients[c].owned = *slot; /* NULL: not connected there, every run refuses */
+    }
+    return 0;
+}
+
+/* use_c_api(None) or use_c_api((client slots, link frame flag, can_submit, force_command, add_force, add_torque,
  * submit, step_command, state_command, read_state, filter_command, filter_pair)): addresses in pybullet's library
- * (bullet_c_api.py). */
+ * (bullet_c_api.py), the slots a tuple of one per client. */
 PyObject *bullet_use_c_api(Loop *self, PyObject *api) {
     if (self->analytic) {
         PyErr_SetString(PyExc_TypeError, "use_c_api: this loop flies analytic bodies");
@@ -302,7 +348,6 @@ PyObject *bullet_use_c_api(Loop *self, PyObject *api) {
             PyErr_SetString(PyExc_ValueError, "use_c_api takes None or (slot, link frame, 10 function addresses)");
             return NULL;
         }
-        chosen.slot = loop_pointer(PyTuple_GET_ITEM(api, 0));
         chosen.link_frame = (int)PyLong_AsLong(PyTuple_GET_ITEM(api, 1));
         for (Py_ssize_t k = 0; k < count; ++k) {
             *functions[k] = loop_pointer(PyTuple_GET_ITEM(api, k + 2));
@@ -310,13 +355,10 @@ PyObject *bullet_use_c_api(Loop *self, PyObject *api) {
                 PyErr_SetString(PyExc_ValueError, "use_c_api: a function address is missing");
             }
         }
-        if (chosen.slot == NULL && !PyErr_Occurred()) {
-            PyErr_SetString(PyExc_ValueError, "use_c_api: the client slot is missing");
-        }
-        if (PyErr_Occurred()) {
+        if (PyErr_Occurred() || take_slots(&self->bullet, PyTuple_GET_ITEM(api, 0))) {
             return NULL;
         }
-        chosen.owned = *chosen.slot; /* NULL: not connected there, every run refuses */
+        chosen.on = 1;
     }
     self->bullet.c_api = chosen;
     self->bullet.client = NULL;
@@ -336,7 +378,7 @@ PyObject *bullet_ground_pairs(Loop *self) {
     return states;
 }
 
-static int load_api(bullet_api *api, PyObject *pybullet, PyObject *client) {
+static int load_api(bullet_api *api, PyObject *pybullet) {
     struct {
         PyObject **slot;
         const char *name;
@@ -352,8 +394,6 @@ static int load_api(bullet_api *api, PyObject *pybullet, PyObject *client) {
             return -1;
         }
     }
-    Py_INCREF(client);
-    api->client = client;
     api->base_link = PyLong_FromLong(-1);
     api->any_body = PyLong_FromLong(-1);
     api->any_link = PyLong_FromLong(-2);
@@ -361,16 +401,42 @@ static int load_api(bullet_api *api, PyObject *pybullet, PyObject *client) {
     return api->base_link && api->any_body && api->any_link && api->origin ? 0 : -1;
 }
 
-/* pybullet=(module, client, bodies, body kinds, body indices, screen) with bodies a tuple of the n vehicle body ids,
- * body kinds and indices tuples over every pybullet body id (kind code, -1 for none), and screen = (reach, ground,
- * boxes address, box count, switch ground pairs, vehicle contacts). */
+/* The client table of init's clients (a tuple of Python client ids, per_client vehicles in each but the last). */
+static int init_clients(Loop *self, PyObject *clients) {
+    bullet_bodies *bullet = &self->bullet;
+    Py_ssize_t count = PyTuple_GET_SIZE(clients);
+    if (bullet->per_client < 1 || count != (self->n + bullet->per_client - 1) / bullet->per_client) {
+        PyErr_SetString(PyExc_ValueError, "pybullet clients: one per per_client vehicles (the last may hold fewer)");
+        return -1;
+    }
+    bullet->clients = PyMem_Calloc((size_t)count, sizeof(bullet_client));
+    if (bullet->clients == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    bullet->client_count = (int)count;
+    for (Py_ssize_t c = 0; c < count; ++c) {
+        bullet->clients[c].id = Py_NewRef(PyTuple_GET_ITEM(clients, c));
+    }
+    return 0;
+}
+
+/* pybullet=(module, clients, vehicles per client, bodies, body kinds, body indices, screen) with clients a tuple of
+ * Python client ids, bodies a tuple of the n vehicle body ids (vehicle i in client i / per_client), body kinds and
+ * indices tuples over every pybullet body id of a client, alike in each (kind code, -1 for none; a vehicle's index
+ * within its client), and screen = (reach, ground, boxes address, box count, switch ground pairs, vehicle
+ * contacts). */
 int bullet_init(Loop *self, PyObject *arguments) {
     bullet_bodies *bullet = &self->bullet;
-    PyObject *pybullet, *client, *bodies, *kinds, *indices, *boxes;
+    PyObject *pybullet, *clients, *bodies, *kinds, *indices, *boxes;
     int switch_ground_pairs = 0;
-    if (!PyArg_ParseTuple(arguments, "OOO!O!O!(dpOnpp)", &pybullet, &client, &PyTuple_Type, &bodies, &PyTuple_Type,
-                          &kinds, &PyTuple_Type, &indices, &bullet->reach, &bullet->ground, &boxes, &bullet->box_count,
-                          &switch_ground_pairs, &bullet->vehicle_contacts)) {
+    if (!PyArg_ParseTuple(arguments, "OO!iO!O!O!(dpOnpp)", &pybullet, &PyTuple_Type, &clients, &bullet->per_client,
+                          &PyTuple_Type, &bodies, &PyTuple_Type, &kinds, &PyTuple_Type, &indices, &bullet->reach,
+                          &bullet->ground, &boxes, &bullet->box_count, &switch_ground_pairs,
+                          &bullet->vehicle_contacts)) {
+        return -1;
+    }
+    if (init_clients(self, clients)) {
         return -1;
     }
     bullet->boxes = loop_pointer(boxes);
@@ -382,7 +448,7 @@ int bullet_init(Loop *self, PyObject *arguments) {
         PyErr_SetString(PyExc_ValueError, "pybullet bodies: one body per vehicle, one kind and index per body id");
         return -1;
     }
-    if (load_api(&bullet->api, pybullet, client)) {
+    if (load_api(&bullet->api, pybullet)) {
         return -1;
     }
     Py_INCREF(bodies);
@@ -415,11 +481,15 @@ int bullet_init(Loop *self, PyObject *arguments) {
 void bullet_clear(Loop *self) {
     bullet_api *api = &self->bullet.api;
     PyObject **slots[] = {&api->apply_force, &api->apply_torque, &api->step_simulation, &api->contacts, &api->pose,
-                          &api->velocity, &api->filter_pair, &api->client, &api->link_frame, &api->base_link, &api->any_body,
+                          &api->velocity, &api->filter_pair, &api->link_frame, &api->base_link, &api->any_body,
                           &api->any_link, &api->origin};
     for (size_t k = 0; k < sizeof slots / sizeof slots[0]; ++k) {
         Py_CLEAR(*slots[k]);
     }
+    for (int c = 0; c < self->bullet.client_count; ++c) {
+        Py_CLEAR(self->bullet.clients[c].id);
+    }
+    PyMem_Free(self->bullet.clients);
     Py_CLEAR(self->bullet.bodies);
     PyMem_Free(self->bullet.body_kind);
     PyMem_Free(self->bullet.body_index);

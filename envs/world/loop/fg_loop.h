@@ -18,15 +18,14 @@
 /* Pybullet functions and the constant arguments of their calls. */
 typedef struct {
     PyObject *apply_force, *apply_torque, *step_simulation, *contacts, *pose, *velocity, *filter_pair;
-    PyObject *client, *link_frame, *base_link, *any_body, *any_link, *origin;
+    PyObject *link_frame, *base_link, *any_body, *any_link, *origin;
 } bullet_api;
 
 /* pybullet's b3 C API: the functions the loop submits its commands with (signatures of PhysicsClientC_API.h;
  * handles are opaque pointers). */
 typedef void *b3_handle;
 typedef struct {
-    b3_handle *slot; /* pybullet's table entry holding this client's handle (read each run: it is 0 once disconnected) */
-    b3_handle owned; /* the handle the slot held when the loop was given it: a later connection reusing the id differs */
+    int on;          /* the loop was given the C API (else it calls the Python functions) */
     int link_frame;  /* EF_LINK_FRAME */
     int (*can_submit)(b3_handle client);
     b3_handle (*force_command)(b3_handle client);
@@ -41,15 +40,28 @@ typedef struct {
     void (*filter_pair)(b3_handle command, int body_a, int body_b, int link_a, int link_b, int enable);
 } b3_api;
 
+/* One pybullet client of a world and its vehicles. A world whose vehicles never pair may spread them over several
+ * clients (pybullet_backend.py), each holding the ground, the obstacles and up to per_client vehicles: Bullet's
+ * broadphase then sorts per_client overlapping vehicles, not n. */
+typedef struct {
+    PyObject *id;     /* the Python client id (PyLong) */
+    b3_handle *slot;  /* C API: pybullet's table entry holding this client's handle (0 once disconnected) */
+    b3_handle owned;  /* the handle the slot held when the loop was given it: a later connection reusing the id differs */
+    b3_handle handle; /* the connected handle of the current run, NULL while the Python functions are used */
+} bullet_client;
+
 /* The bodies of a pybullet world. */
 typedef struct {
     bullet_api api;
     b3_api c_api;
-    b3_handle client;  /* the connected b3 client of the current run, NULL while the Python functions are used */
-    int *body_ids;     /* vehicle body ids, for the b3 calls */
+    bullet_client *clients; /* client_count of them; vehicle i is in client i / per_client */
+    int client_count, per_client;
+    b3_handle client;  /* non-NULL while the current run submits through the C API (the first client's handle) */
+    int *body_ids;     /* vehicle body ids in their clients, for the b3 calls */
     PyObject *bodies;  /* tuple of body ids (PyLong), one per vehicle */
     Py_ssize_t body_count;
-    int *body_kind, *body_index; /* per pybullet body id: kind code (-1 none) and index */
+    int *body_kind, *body_index; /* per pybullet body id, alike in every client: kind code (-1 none) and index (a
+                                    vehicle's within its client) */
     /* Contact screen: getContactPoints is skipped in a substep where no vehicle's bounding sphere (radius plus
      * margin) reaches the ground, an obstacle's box or (with vehicle contacts) another sphere of its group: no
      * contact is possible then. */
@@ -62,7 +74,7 @@ typedef struct {
      * Before each tick the loop switches a vehicle's ground pair off (pybullet's collision filter) while the
      * vehicle cannot reach the ground within the tick (centre above reach + speed x tick), and back on before
      * it can: the contacts are those of the unfiltered world, the narrowphase work is skipped. */
-    int ground_body;               /* the plane's body id, -1 without one or with switching off */
+    int ground_body;               /* the plane's body id (the same in every client), -1 without one or with switching off */
     unsigned char *ground_pair_on; /* per vehicle: its ground pair is enabled */
 } bullet_bodies;
 
@@ -117,8 +129,8 @@ void *loop_pointer(PyObject *value);
 /* Append the contact (tick, vehicle, kind code, other index, the vehicle's speed before the substep) to events. */
 int loop_append_contact(Loop *self, PyObject *events, int tick, int vehicle, int kind, int other);
 
-/* The pybullet bodies (fg_bullet_bodies.c). init parses Loop(..., pybullet=(module, client, bodies, body kinds,
- * body indices, screen)); the others return -1 with a Python error set on failure. */
+/* The pybullet bodies (fg_bullet_bodies.c). init parses Loop(..., pybullet=(module, clients, vehicles per client,
+ * bodies, body kinds, body indices, screen)); the others return -1 with a Python error set on failure. */
 int bullet_init(Loop *self, PyObject *arguments);
 void bullet_clear(Loop *self);
 int bullet_connect(Loop *self);                                  /* the b3 client for this call (or the Python functions) */

@@ -9,6 +9,7 @@ import pytest
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 import formation_gym  # noqa: F401  (registers the ids)
+from formation_gym.envs.world import world as world_module
 from formation_gym.errors import ConfigError, NonFiniteInputError
 
 #: Short episodes, so that autoresets happen within the test.
@@ -29,12 +30,28 @@ def _actions(rng: np.random.Generator, count: int, size: int) -> np.ndarray:
     ("formation_gym/Obstacles-v0", {"field": "thesis_jitter"}),
 ])
 def test_each_env_flies_as_the_single_env_with_its_seed(env_id, kwargs, mode):
+    _assert_each_env_flies_as_its_single_env(env_id, kwargs, mode)
+
+
+@pytest.mark.parametrize(("env_id", "kwargs"), [
+    ("formation_gym/Hover-v0", {}), ("formation_gym/Obstacles-v0", {"field": "thesis_jitter"}),
+])
+def test_envs_spread_over_several_pybullet_clients_fly_as_the_single_envs(env_id, kwargs, monkeypatch):
+    monkeypatch.setattr(world_module, "VEHICLES_PER_CLIENT", 2)
+    _assert_each_env_flies_as_its_single_env(env_id, kwargs, AutoresetMode.NEXT_STEP, clients=2)
+
+
+def _assert_each_env_flies_as_its_single_env(env_id: str, kwargs: dict, mode: AutoresetMode, clients: int = 1) -> None:
+    """3 envs of ``env_id`` in one vector env (their vehicles in ``clients`` pybullet clients on pybullet) step by
+    step against 3 single envs seeded alike, through autoresets."""
     count, seed, steps = 3, 11, 40
     vector = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point",
                           autoreset_mode=mode, **SHORT, **kwargs)
     singles = [gym.make(env_id, **SHORT, **kwargs) for _ in range(count)]
     try:
         assert isinstance(vector.unwrapped, VectorEnv)
+        backend = vector.unwrapped.core.stack.world.backend
+        assert len(getattr(backend, "clients", (None,))) == clients
         observations, infos = vector.reset(seed=seed)
         expected = [single.reset(seed=seed + index)[0] for index, single in enumerate(singles)]
         np.testing.assert_array_equal(observations, np.stack(expected))

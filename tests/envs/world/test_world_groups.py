@@ -1,5 +1,6 @@
 """Vehicle groups (World's group_size): in one world, each group of vehicles flies bit for bit as a world of that
-group alone (contacts, downwash, separations), while the groups overlap in space; the group checks."""
+group alone (contacts, downwash, separations), while the groups overlap in space; the group checks; on pybullet,
+groups of one spread over several clients."""
 
 from __future__ import annotations
 
@@ -8,7 +9,9 @@ import pytest
 
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
 from formation_gym.envs.world import Backend, CollisionKind, World, WorldSpec
-from formation_gym.errors import ConfigError
+from formation_gym.envs.world import world as world_module
+from formation_gym.envs.world.pybullet_backend import PybulletBackend
+from formation_gym.errors import ConfigError, EnvClosedError
 from formation_gym.firmware import ArmRequest, Mode
 
 #: Three vehicles of a group: two at 2 m flying at each other (m/s), one above the first (in its wake).
@@ -96,3 +99,21 @@ def test_a_grouped_world_measures_each_group_and_resets_a_group_alone():
 def test_bad_groups_are_refused(count, group_size, backend):
     with pytest.raises(ConfigError, match="group_size"):
         World(num_vehicles=count, backend=backend, group_size=group_size)
+
+
+def test_pybullet_groups_of_one_spread_over_clients(monkeypatch):
+    monkeypatch.setattr(world_module, "VEHICLES_PER_CLIENT", 2)
+    grouped = World(num_vehicles=5, group_size=1)
+    alone = World(num_vehicles=5)  # one group: one client, whatever the vehicles do
+    try:
+        clients = grouped.backend.clients
+        assert len(clients) == 3 and len(alone.backend.clients) == 1
+        assert [grouped.backend.client_of(index) for index in range(5)] == [clients[0]] * 2 + [clients[1]] * 2 + [clients[2]]
+        assert grouped.backend.bodies[0:2] == grouped.backend.bodies[2:4]  # the same layout in every client
+    finally:
+        grouped.close()
+        alone.close()
+    with pytest.raises(EnvClosedError):
+        grouped.backend.client_of(4)
+    with pytest.raises(ConfigError, match="vehicles_per_client"):
+        PybulletBackend(grouped.vehicle, 2, WorldSpec(), 0.004, vehicle_contacts=True, vehicles_per_client=1)
