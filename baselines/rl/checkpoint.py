@@ -29,6 +29,7 @@ import yaml
 
 from formation_gym.baselines.policy import BaselineSpec
 from formation_gym.baselines.rl.config import Algorithm, TrainConfig, config_from_dict
+from formation_gym.baselines.rl.deterministic import deterministic_actor, to_eval_mode
 from formation_gym.baselines.rl.env_factory import make_env, policy_spaces
 from formation_gym.baselines.rl.policy_record import PolicyRecord
 from formation_gym.baselines.rl.safe_load import rebuild_policy
@@ -100,7 +101,8 @@ def read_sidecar(path: Path) -> Sidecar:
 
 
 class SB3Policy:
-    """A trained SB3 model or policy as a :class:`~formation_gym.baselines.policy.Policy`: ``predict(deterministic=True)``.
+    """A trained SB3 model or policy as a :class:`~formation_gym.baselines.policy.Policy`: its deterministic action
+    (``predict(deterministic=True)``'s, by the actor's forward pass where that is the same: :mod:`.deterministic`).
 
     On a ParallelEnv the one (parameter-shared) model acts for every live agent.
     """
@@ -109,17 +111,18 @@ class SB3Policy:
         self.model = model
         self.planning_time_s = 0.0
         self._agents: list[str] | None = None
+        self._actor = deterministic_actor(model)
 
     def reset(self, env: Any, observation: Any, info: Any) -> None:
         self._agents = list(observation) if isinstance(observation, dict) else None
+        to_eval_mode(self.model)  # (training may have switched it back between evaluations)
 
     def act(self, observation: Any, info: Any) -> Any:
         if isinstance(observation, dict):
             agents = list(observation)
-            actions, _ = self.model.predict(np.stack([observation[agent] for agent in agents]), deterministic=True)
+            actions = self._actor(np.stack([observation[agent] for agent in agents]))
             return {agent: actions[index] for index, agent in enumerate(agents)}
-        action, _ = self.model.predict(observation, deterministic=True)
-        return action
+        return self._actor(observation)
 
 
 def _parse_body(body: str) -> tuple[Algorithm, Path]:
