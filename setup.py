@@ -67,9 +67,13 @@ class BuildCTypes(build_ext):
 
 #: Bit-identical results across builds: no fused multiply-add contraction, no fast-math (so -O3 keeps IEEE
 #: semantics: its vectorised loops stay elementwise, and it never reassociates a sum). Hidden visibility:
-#: only what a header marks FG_API (formation_gym/include/fg_boundary.h) is exported.
+#: only what a header marks FG_API (formation_gym/include/fg_boundary.h) is exported. Link-time optimisation (the
+#: flags go to the link too) and no semantic interposition (a library's calls to its own exported functions, as
+#: fg_step_batch's to fg_step, bind to them): the compiler inlines across a library's source files; neither
+#: changes any arithmetic.
 C_FLAGS = (
-    ["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-fvisibility=hidden"]
+    ["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-fvisibility=hidden",
+     "-fno-semantic-interposition", "-flto"]
     if os.name != "nt"
     else []
 )
@@ -90,7 +94,7 @@ def c_target(kind: type[Extension], name: str, sources: list[str], folders: list
     include_dirs = [*folders, SHARED_INCLUDE]
     depends = [header for folder in include_dirs for header in files(folder, "*.h")]
     return kind(name, sources=sources, include_dirs=include_dirs, depends=depends, extra_compile_args=C_FLAGS,
-                libraries=LIBRARIES)
+                extra_link_args=C_FLAGS, libraries=LIBRARIES)
 
 
 def ctypes_library(name: str, folder: str) -> Extension:

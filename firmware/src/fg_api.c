@@ -51,6 +51,7 @@ int32_t fg_init(fg_instance *instance, const fg_params *params)
     }
     instance->params = *params;
     fg_mixer_init(&instance->mixer, &instance->params);
+    instance->crash_tilt_cosine = cos(instance->params.crash_tilt);
     instance->magic = FG_INSTANCE_MAGIC;
     return fg_reset(instance);
 }
@@ -224,7 +225,7 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
         status |= accept_command(instance, command, &normalised, euler, tilt_cosine);
     }
     check_failsafe(instance, &normalised, euler);
-    if (fg_detect_crash(&state->detector, &instance->params, tilt_cosine, state->armed)) {
+    if (fg_detect_crash(&state->detector, &instance->params, instance->crash_tilt_cosine, tilt_cosine, state->armed)) {
         state->armed = 0;
     }
 

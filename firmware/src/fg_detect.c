@@ -35,12 +35,12 @@ int fg_detect_landed(fg_detector *detector, const fg_params *params, const fg_ve
     return detector->landed;
 }
 
-int fg_detect_crash(fg_detector *detector, const fg_params *params, double tilt_cosine, int armed)
+int fg_detect_crash(fg_detector *detector, const fg_params *params, double crash_tilt_cosine, double tilt_cosine,
+                    int armed)
 {
     if (!detector->crashed) {
         detector->crashed =
-            persisted(&detector->crash_ticks, armed && tilt_cosine < cos(params->crash_tilt), params->crash_time,
-                      params->dt);
+            persisted(&detector->crash_ticks, armed && tilt_cosine < crash_tilt_cosine, params->crash_time, params->dt);
     }
     return detector->crashed;
 }

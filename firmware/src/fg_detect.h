@@ -29,7 +29,9 @@ void fg_detect_reset(fg_detector *detector, const fg_params *params);
 int fg_detect_landed(fg_detector *detector, const fg_params *params, const fg_vehicle_state *state, int armed,
                      double thrust);
 
-/* Update the crashed flag from the tilt cosine. Returns detector->crashed. */
-int fg_detect_crash(fg_detector *detector, const fg_params *params, double tilt_cosine, int armed);
+/* Update the crashed flag from the tilt cosine; crash_tilt_cosine is cos(params->crash_tilt) (computed once, by
+ * fg_init). Returns detector->crashed. */
+int fg_detect_crash(fg_detector *detector, const fg_params *params, double crash_tilt_cosine, double tilt_cosine,
+                    int armed);
 
 #endif /* FG_DETECT_H */

@@ -1,22 +1,98 @@
-/* fg_math.h - scalar helpers shared by the firmware modules. */
+/* fg_math.h - scalar helpers shared by the firmware modules.
+ *
+ * They are static inline: every step calls them many times per vehicle, and across translation units the compiler
+ * could not inline an ordinary function. Each gives exactly the double its library formulation gives (the
+ * comments say why where a library call is skipped). */
 #ifndef FG_MATH_H
 #define FG_MATH_H
 
+#include <math.h>
+
 #define FG_PI 3.14159265358979323846
 
-/* min(max(x, lo), hi). A NaN x gives lo (fmax returns its non-NaN argument). */
-double fg_clamp(double x, double lo, double hi);
+/* fmax(a, b), calling the library only where its answer is its own choice: a NaN argument, or two zeros (fmax may
+ * return either sign). Elsewhere fmax returns the larger of two different numbers, or the one double two equal
+ * non-zero numbers are, which the comparisons give without the call. */
+static inline double fg_fmax(double a, double b)
+{
+    if (a > b) {
+        return a;
+    }
+    if (a < b || (a == b && a != 0.0)) {
+        return b;
+    }
+    return fmax(a, b);
+}
 
-/* Angle wrapped to [-pi, pi), rad. */
-double fg_wrap_angle(double angle);
+/* fmin(a, b), likewise (fg_fmax). */
+static inline double fg_fmin(double a, double b)
+{
+    if (a < b) {
+        return a;
+    }
+    if (a > b || (a == b && a != 0.0)) {
+        return b;
+    }
+    return fmin(a, b);
+}
+
+/* min(max(x, lo), hi). A NaN x gives lo (fmax returns its non-NaN argument). */
+static inline double fg_clamp(double x, double lo, double hi)
+{
+    if (x > lo && x < hi) {
+        return x; /* what fmax(x, lo), then fmin(x, hi), return for an x strictly inside */
+    }
+    return fg_fmin(fg_fmax(x, lo), hi);
+}
+
+/* Angle wrapped to [-pi, pi), rad. fmod(x, 2 pi) is x itself when |x| < 2 pi (C99 7.12.10.1: x - n 2 pi with the
+ * sign of x and a magnitude below 2 pi, so n = 0), so the call is made only outside that range. */
+static inline double fg_wrap_angle(double angle)
+{
+    const double shifted = angle + FG_PI;
+    double wrapped = fabs(shifted) < 2.0 * FG_PI ? shifted : fmod(shifted, 2.0 * FG_PI);
+    if (wrapped < 0.0) {
+        wrapped += 2.0 * FG_PI;
+    }
+    return wrapped - FG_PI;
+}
 
 /* 1 if every one of the n values is finite and |value| <= bound, else 0. */
-int fg_all_within(const double *values, int n, double bound);
+static inline int fg_all_within(const double *values, int n, double bound)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        /* The negated comparison is also true for NaN. */
+        if (!(fabs(values[i]) <= bound)) {
+            return 0;
+        }
+    }
+    return 1;
+}
 
 /* Euclidean norm of a 3-vector. */
-double fg_norm3(const double v[3]);
+static inline double fg_norm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
 
 /* Scale the n-vector v in place so that its norm is at most limit; 1 if it was scaled. */
-int fg_limit_norm(double *v, int n, double limit);
+static inline int fg_limit_norm(double *v, int n, double limit)
+{
+    double sum = 0.0;
+    double norm;
+    int i;
+    for (i = 0; i < n; ++i) {
+        sum += v[i] * v[i];
+    }
+    norm = sqrt(sum);
+    if (norm <= limit) {
+        return 0;
+    }
+    for (i = 0; i < n; ++i) {
+        v[i] *= limit / norm;
+    }
+    return 1;
+}
 
 #endif /* FG_MATH_H */

@@ -19,7 +19,7 @@ static int invert4(const double a[16], double inverse[16])
         for (col = 0; col < 4; ++col) {
             work[row][col] = a[4 * row + col];
             work[row][col + 4] = row == col ? 1.0 : 0.0;
-            scale = fmax(scale, fabs(a[4 * row + col]));
+            scale = fg_fmax(scale, fabs(a[4 * row + col]));
         }
     }
     if (!(scale > 0.0)) {
@@ -95,8 +95,10 @@ int fg_mixer_mix(const fg_mixer *mixer, const fg_params *params, double thrust, 
     for (i = 0; i < 4; ++i) {
         roll_pitch[i] = b[4 * i + 1] * moments[0] + b[4 * i + 2] * moments[1];
         yaw[i] = b[4 * i + 3] * moments[2];
-        spread_low = fmin(spread_low, roll_pitch[i]);
-        spread_high = fmax(spread_high, roll_pitch[i]);
+        /* Comparisons, not fmin/fmax: a NaN share is skipped all the same, and the extremes only enter through
+         * their difference, where the sign of a zero extreme never shows. */
+        spread_low = roll_pitch[i] < spread_low ? roll_pitch[i] : spread_low;
+        spread_high = roll_pitch[i] > spread_high ? roll_pitch[i] : spread_high;
     }
     if (spread_high - spread_low > t_max - t_min) {
         roll_pitch_scale = (t_max - t_min) / (spread_high - spread_low);
@@ -105,8 +107,8 @@ int fg_mixer_mix(const fg_mixer *mixer, const fg_params *params, double thrust, 
     /* 2. collective: the interval of u_F that keeps every rotor in range. */
     for (i = 0; i < 4; ++i) {
         roll_pitch[i] *= roll_pitch_scale;
-        collective_low = fmax(collective_low, (t_min - roll_pitch[i]) / b[4 * i]);
-        collective_high = fmin(collective_high, (t_max - roll_pitch[i]) / b[4 * i]);
+        collective_low = fg_fmax(collective_low, (t_min - roll_pitch[i]) / b[4 * i]);
+        collective_high = fg_fmin(collective_high, (t_max - roll_pitch[i]) / b[4 * i]);
     }
     if (collective_low > collective_high) {
         /* Only for layouts with unequal collective gains: the best compromise. */
@@ -118,9 +120,9 @@ int fg_mixer_mix(const fg_mixer *mixer, const fg_params *params, double thrust, 
     for (i = 0; i < 4; ++i) {
         base[i] = collective * b[4 * i] + roll_pitch[i];
         if (yaw[i] > 0.0) {
-            yaw_scale = fmin(yaw_scale, (t_max - base[i]) / yaw[i]);
+            yaw_scale = fg_fmin(yaw_scale, (t_max - base[i]) / yaw[i]);
         } else if (yaw[i] < 0.0) {
-            yaw_scale = fmin(yaw_scale, (t_min - base[i]) / yaw[i]);
+            yaw_scale = fg_fmin(yaw_scale, (t_min - base[i]) / yaw[i]);
         }
     }
     yaw_scale = fg_clamp(yaw_scale, 0.0, 1.0);

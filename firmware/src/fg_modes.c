@@ -43,7 +43,7 @@ static void extrapolate_trajectory(fg_reference *reference, const fg_command *co
                                    const fg_params *params)
 {
     const double age = (double)link->ticks_since_fresh * params->dt;
-    fg_reference_extrapolate(reference, command, fmin(age, params->packet_period));
+    fg_reference_extrapolate(reference, command, fg_fmin(age, params->packet_period));
 }
 
 void fg_modes_setpoint(fg_state *state, const fg_params *params, const fg_vehicle_state *vehicle,

@@ -39,9 +39,9 @@ int fg_path_advance(fg_path *path, const fg_params *params, fg_reference *refere
     const double previous = path->speed;
     /* The speed v' that still stops within the leg after this step's move:
      * v'^2 = 2 a (remaining - (v + v') dt / 2), the positive root. */
-    const double remaining = fmax(path->length - path->distance - 0.5 * previous * dt, 0.0);
+    const double remaining = fg_fmax(path->length - path->distance - 0.5 * previous * dt, 0.0);
     const double stopping_speed = 0.5 * (sqrt(a_max * dt * a_max * dt + 8.0 * a_max * remaining) - a_max * dt);
-    const double target = fmin(path->cruise_speed, stopping_speed);
+    const double target = fg_fmin(path->cruise_speed, stopping_speed);
     int done, i;
     path->speed = previous + fg_clamp(target - previous, -a_max * dt, a_max * dt);
     path->distance += 0.5 * (previous + path->speed) * dt;

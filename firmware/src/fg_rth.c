@@ -4,6 +4,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "fg_math.h"
+
 void fg_rth_set_home(fg_rth *rth, const double position[3], double yaw)
 {
     memcpy(rth->home, position, sizeof rth->home);
@@ -14,7 +16,7 @@ void fg_rth_enter(fg_rth *rth, fg_path *path, fg_reference *reference, const dou
                   const fg_params *params)
 {
     double top[3];
-    rth->cruise_altitude = fmax(position[2], rth->home[2] + params->rth_climb_height);
+    rth->cruise_altitude = fg_fmax(position[2], rth->home[2] + params->rth_climb_height);
     rth->yaw = yaw;
     rth->phase = FG_RTH_CLIMB;
     top[0] = position[0];

@@ -42,6 +42,7 @@ typedef struct {
     uint32_t reserved;        /* always 0 */
     fg_params params;         /* read-only after fg_init */
     fg_mixer mixer;           /* derived from params by fg_init */
+    double crash_tilt_cosine; /* cos(params.crash_tilt), by fg_init: the crash detector's bound on the tilt cosine */
     fg_state state;
 } fg_instance;
 

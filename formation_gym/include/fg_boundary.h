@@ -7,6 +7,7 @@
  * the only C copy of
  *   - FG_API, the export marker: every library is compiled with -fvisibility=hidden, so a function is
  *     visible to ctypes (or to another library) only when its declaration carries FG_API;
+ *   - FG_CLONED_FOR, which compiles a hot function also for an instruction-set extension that changes no result;
  *   - the layout of the two kinds of state rows, widths and columns (Python: envs/world/backend.py, STATE_WIDTH
  *     and the column slices; envs/world/states.py, PACKED_WIDTH and STATE_FIELDS);
  *   - the types of the hooks the world's C tick loop calls (envs/world/loop/fg_tick_loop.c).
@@ -37,6 +38,16 @@
 #define FG_API __declspec(dllexport)
 #else
 #define FG_API __attribute__((visibility("default")))
+#endif
+
+/* FG_CLONED_FOR("fma"): the function is compiled twice on x86-64 Linux, also for CPUs with that instruction-set
+ * extension, and the loader picks the one for the CPU (elsewhere it is compiled once). For extensions that change no
+ * result: wider vectors (avx: each lane's operation is the same IEEE operation), or fma() as one instruction (fma:
+ * the library's fma() is rounded once too). FP contraction stays off in both (setup.py). */
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+#define FG_CLONED_FOR(extension) __attribute__((target_clones(extension, "default")))
+#else
+#define FG_CLONED_FOR(extension)
 #endif
 
 /* Doubles per raw backend row (envs/world/backend.py), and where each field starts in one: position m and

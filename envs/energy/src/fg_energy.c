@@ -13,17 +13,13 @@ size_t fge_power_params_size(void) { return sizeof(fge_power_params); }
 size_t fge_battery_params_size(void) { return sizeof(fge_battery_params); }
 size_t fge_meter_size(void) { return sizeof(fge_meter); }
 
-/* np.maximum / np.minimum: NaN wins, a tie returns b. */
+/* np.maximum / np.minimum: NaN wins (a's first), a tie returns b. A NaN b fails the comparison, so b is returned. */
 static double np_max(double a, double b) {
-    if (isnan(a)) return a;
-    if (isnan(b)) return b;
-    return a > b ? a : b;
+    return a > b || isnan(a) ? a : b;
 }
 
 static double np_min(double a, double b) {
-    if (isnan(a)) return a;
-    if (isnan(b)) return b;
-    return a < b ? a : b;
+    return a < b || isnan(a) ? a : b;
 }
 
 /* (lambda^2)((x + lambda)^2 + mu^2), the argument of F's logarithm. */
@@ -149,6 +145,21 @@ void fge_vehicle_power(const fge_power_params *params, int n, const double *thru
     }
 }
 
+/* The interval of the rising breakpoints xp[0 .. last] that holds x, for xp[0] <= x < xp[last]: the j with
+ * xp[j] <= x < xp[j + 1] (bisection). */
+static int table_interval(const double *xp, int last, double x) {
+    int low = 0, high = last; /* xp[low] <= x < xp[high] */
+    while (high - low > 1) {
+        int middle = low + (high - low) / 2;
+        if (x >= xp[middle]) {
+            low = middle;
+        } else {
+            high = middle;
+        }
+    }
+    return low;
+}
+
 /* NumPy's interp for one value: the end values outside the table, the breakpoint value on one. */
 static double interpolate(const fge_battery_params *params, double soc) {
     const double *xp = params->soc_points, *fp = params->pack_ocv_points;
@@ -156,8 +167,7 @@ static double interpolate(const fge_battery_params *params, double soc) {
     if (isnan(soc)) return soc;
     if (soc < xp[0]) return fp[0];
     if (soc >= xp[last]) return fp[last];
-    int j = 0;
-    while (soc >= xp[j + 1]) ++j;
+    int j = table_interval(xp, last, soc);
     if (xp[j] == soc) return fp[j];
     double slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j]);
     double value = slope * (soc - xp[j]) + fp[j];

@@ -11,7 +11,7 @@ size_t fgw_obstacle_size(void) { return sizeof(fgw_obstacle); }
 
 /* Row-major body -> world matrix of a unit quaternion [x, y, z, w] (no renormalisation: the RK4 stages use it on
  * their slightly non-unit quaternions, as the model's equations are written). */
-static void unit_rotation(const double *q, double *r) {
+static inline void unit_rotation(const double *q, double *r) {
     double x = q[0], y = q[1], z = q[2], w = q[3];
     r[0] = 1.0 - 2.0 * (y * y + z * z);
     r[1] = 2.0 * (x * y - w * z);
@@ -25,54 +25,97 @@ static void unit_rotation(const double *q, double *r) {
 }
 
 /* out = R v. */
-static void rotate(const double *r, const double *v, double *out) {
+static inline void rotate(const double *r, const double *v, double *out) {
     for (int k = 0; k < 3; ++k) {
         out[k] = r[3 * k] * v[0] + r[3 * k + 1] * v[1] + r[3 * k + 2] * v[2];
     }
 }
 
-/* d/dt of one body row under the body force and torque held. */
-static void derivative(const fgw_rigid_params *params, const double *state, const double *force, const double *torque,
-                       double *rate) {
-    const double *q = state + FGW_BODY_QUATERNION, *w = state + FGW_BODY_RATES, *inertia = params->inertia;
-    double r[9];
+/* The RK4 stages run on blocks of up to BLOCK bodies transposed: field k of the block's body b at [k][b], so that the
+ * compiler can take several bodies through each operation in one vector instruction. Each body's arithmetic is the
+ * same, operation for operation, as on its own row. */
+#define BLOCK 8
+
+/* Body rows of a block, transposed. */
+typedef struct {
+    double at[FGW_BODY_WIDTH][BLOCK];
+} block_rows;
+
+/* The body force (N, fields 0-2) and torque (N m, fields 3-5) of a block's bodies, transposed. */
+typedef struct {
+    double at[6][BLOCK];
+} block_wrench;
+
+/* d/dt of body b of a block under its body force and torque held, into column b of rate. */
+static inline void derivative(const fgw_rigid_params *params, const block_rows *state, const block_wrench *wrench,
+                              int b, block_rows *rate) {
+    const double *inertia = params->inertia;
+    double q[4], w[3], r[9], force[3], world_force[3];
+    for (int k = 0; k < 4; ++k) q[k] = state->at[FGW_BODY_QUATERNION + k][b];
+    for (int k = 0; k < 3; ++k) {
+        w[k] = state->at[FGW_BODY_RATES + k][b];
+        force[k] = wrench->at[k][b];
+    }
     unit_rotation(q, r);
-    memcpy(rate + FGW_BODY_POSITION, state + FGW_BODY_VELOCITY, 3 * sizeof(double));
-    double world_force[3];
     rotate(r, force, world_force);
     for (int k = 0; k < 3; ++k) {
-        rate[FGW_BODY_VELOCITY + k] = world_force[k] / params->mass;
+        rate->at[FGW_BODY_POSITION + k][b] = state->at[FGW_BODY_VELOCITY + k][b];
+        rate->at[FGW_BODY_VELOCITY + k][b] = world_force[k] / params->mass;
     }
-    rate[FGW_BODY_VELOCITY + 2] -= params->gravity;
+    rate->at[FGW_BODY_VELOCITY + 2][b] -= params->gravity;
     /* q' = q (x) [w, 0] / 2 */
-    double *dq = rate + FGW_BODY_QUATERNION;
-    dq[0] = 0.5 * (q[3] * w[0] + q[1] * w[2] - q[2] * w[1]);
-    dq[1] = 0.5 * (q[3] * w[1] - q[0] * w[2] + q[2] * w[0]);
-    dq[2] = 0.5 * (q[3] * w[2] + q[0] * w[1] - q[1] * w[0]);
-    dq[3] = 0.5 * (-q[0] * w[0] - q[1] * w[1] - q[2] * w[2]);
+    rate->at[FGW_BODY_QUATERNION + 0][b] = 0.5 * (q[3] * w[0] + q[1] * w[2] - q[2] * w[1]);
+    rate->at[FGW_BODY_QUATERNION + 1][b] = 0.5 * (q[3] * w[1] - q[0] * w[2] + q[2] * w[0]);
+    rate->at[FGW_BODY_QUATERNION + 2][b] = 0.5 * (q[3] * w[2] + q[0] * w[1] - q[1] * w[0]);
+    rate->at[FGW_BODY_QUATERNION + 3][b] = 0.5 * (-q[0] * w[0] - q[1] * w[1] - q[2] * w[2]);
     /* w' = I^-1 (tau - w x I w) */
     double momentum[3] = {inertia[0] * w[0], inertia[1] * w[1], inertia[2] * w[2]};
     double gyroscopic[3] = {w[1] * momentum[2] - w[2] * momentum[1], w[2] * momentum[0] - w[0] * momentum[2],
                             w[0] * momentum[1] - w[1] * momentum[0]};
     for (int k = 0; k < 3; ++k) {
-        rate[FGW_BODY_RATES + k] = (torque[k] - gyroscopic[k]) / inertia[k];
+        rate->at[FGW_BODY_RATES + k][b] = (wrench->at[3 + k][b] - gyroscopic[k]) / inertia[k];
     }
 }
 
-static void step_body(const fgw_rigid_params *params, double *state, const double *force, const double *torque) {
-    double dt = params->dt, half = 0.5 * dt;
-    double k1[FGW_BODY_WIDTH], k2[FGW_BODY_WIDTH], k3[FGW_BODY_WIDTH], k4[FGW_BODY_WIDTH], stage[FGW_BODY_WIDTH];
-    derivative(params, state, force, torque, k1);
-    for (int k = 0; k < FGW_BODY_WIDTH; ++k) stage[k] = state[k] + half * k1[k];
-    derivative(params, stage, force, torque, k2);
-    for (int k = 0; k < FGW_BODY_WIDTH; ++k) stage[k] = state[k] + half * k2[k];
-    derivative(params, stage, force, torque, k3);
-    for (int k = 0; k < FGW_BODY_WIDTH; ++k) stage[k] = state[k] + dt * k3[k];
-    derivative(params, stage, force, torque, k4);
-    double sixth = dt / 6.0;
-    for (int k = 0; k < FGW_BODY_WIDTH; ++k) {
-        state[k] += sixth * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+/* d/dt of the first count bodies of a block. */
+static inline void block_derivative(const fgw_rigid_params *params, int count, const block_rows *state,
+                                    const block_wrench *wrench, block_rows *rate) {
+    for (int b = 0; b < count; ++b) {
+        derivative(params, state, wrench, b, rate);
     }
+}
+
+/* stage = state + step rate, on the first count bodies of a block. */
+static inline void block_stage(int count, const block_rows *state, double step, const block_rows *rate,
+                               block_rows *stage) {
+    for (int k = 0; k < FGW_BODY_WIDTH; ++k) {
+        for (int b = 0; b < count; ++b) {
+            stage->at[k][b] = state->at[k][b] + step * rate->at[k][b];
+        }
+    }
+}
+
+/* One RK4 step of the first count bodies of a block, in place. With AVX, four bodies per vector instruction. */
+static FG_CLONED_FOR("avx") void block_rk4(const fgw_rigid_params *params, int count, block_rows *state,
+                                           const block_wrench *wrench) {
+    double dt = params->dt, half = 0.5 * dt, sixth = dt / 6.0;
+    block_rows k1, k2, k3, k4, stage;
+    block_derivative(params, count, state, wrench, &k1);
+    block_stage(count, state, half, &k1, &stage);
+    block_derivative(params, count, &stage, wrench, &k2);
+    block_stage(count, state, half, &k2, &stage);
+    block_derivative(params, count, &stage, wrench, &k3);
+    block_stage(count, state, dt, &k3, &stage);
+    block_derivative(params, count, &stage, wrench, &k4);
+    for (int k = 0; k < FGW_BODY_WIDTH; ++k) {
+        for (int b = 0; b < count; ++b) {
+            state->at[k][b] += sixth * (k1.at[k][b] + 2.0 * k2.at[k][b] + 2.0 * k3.at[k][b] + k4.at[k][b]);
+        }
+    }
+}
+
+/* After its RK4 step, a body row's quaternion renormalised and, with a ground, the floor applied. */
+static void finish_body(const fgw_rigid_params *params, double *state) {
     double *q = state + FGW_BODY_QUATERNION;
     double norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     for (int k = 0; k < 4; ++k) q[k] /= norm;
@@ -84,9 +127,30 @@ static void step_body(const fgw_rigid_params *params, double *state, const doubl
     }
 }
 
+/* The count bodies from bodies[first] on: one block through RK4, then each finished. */
+static void step_block(const fgw_rigid_params *params, int first, int count, double *bodies, const double *force,
+                       const double *torque) {
+    block_rows state;
+    block_wrench wrench;
+    for (int b = 0; b < count; ++b) {
+        const double *row = bodies + (size_t)(first + b) * FGW_BODY_WIDTH;
+        for (int k = 0; k < FGW_BODY_WIDTH; ++k) state.at[k][b] = row[k];
+        for (int k = 0; k < 3; ++k) {
+            wrench.at[k][b] = force[3 * (first + b) + k];
+            wrench.at[3 + k][b] = torque[3 * (first + b) + k];
+        }
+    }
+    block_rk4(params, count, &state, &wrench);
+    for (int b = 0; b < count; ++b) {
+        double *row = bodies + (size_t)(first + b) * FGW_BODY_WIDTH;
+        for (int k = 0; k < FGW_BODY_WIDTH; ++k) row[k] = state.at[k][b];
+        finish_body(params, row);
+    }
+}
+
 void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque) {
-    for (int i = 0; i < n; ++i) {
-        step_body(params, bodies + (size_t)i * FGW_BODY_WIDTH, force + 3 * i, torque + 3 * i);
+    for (int first = 0; first < n; first += BLOCK) {
+        step_block(params, first, n - first < BLOCK ? n - first : BLOCK, bodies, force, torque);
     }
 }
 

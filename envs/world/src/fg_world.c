@@ -47,8 +47,13 @@ static void advance_motors(const fgw_rotor_params *params, const double *command
     fgw_thrusts(params, 1, speeds, factor, thrusts);
 }
 
-/* out = R^T v for the row-major body -> world matrix R. */
-static void to_body(const double *r, const double *v, double *out);
+/* out = R^T v for the row-major body -> world matrix R. Its callers are FG_CLONED_FOR("fma") (fg_boundary.h): on
+ * a CPU with FMA each fma() is one instruction. */
+static inline void to_body(const double *r, const double *v, double *out) {
+    for (int j = 0; j < 3; ++j) {
+        out[j] = fma(v[2], r[6 + j], fma(v[1], r[3 + j], fma(v[0], r[j], 0.0)));
+    }
+}
 
 void fgw_wind_output(const fgw_wind *wind, const double *state, double *velocity) {
     for (int k = 0; k < 3; ++k) {
@@ -89,6 +94,27 @@ void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double 
     }
 }
 
+/* The drag on the airspeed R^T (v - air) subtracted from the body force f (3, N) of the vehicle whose raw row is
+ * `row`, with its rotor speeds w (4, rad/s) and local air velocity air (3, world; NULL for still air). */
+static FG_CLONED_FOR("fma") void subtract_drag(const fgw_model *model, const double *row, const double *air,
+                                               const double *w, double *f) {
+    double relative[3], airspeed[3];
+    for (int k = 0; k < 3; ++k) {
+        relative[k] = row[FG_RAW_VELOCITY + k] - (air != NULL ? air[k] : 0.0);
+    }
+    to_body(row + FG_RAW_ROTATION, relative, airspeed);
+    if (model->body_drag) {
+        for (int k = 0; k < 3; ++k) {
+            f[k] -= 0.5 * model->air_density * model->drag_area[k] * fabs(airspeed[k]) * airspeed[k];
+        }
+    }
+    if (model->rotor_drag) {
+        double spin = w[0] + w[1] + w[2] + w[3];
+        f[0] -= model->rotor_drag_coefficient * spin * airspeed[0];
+        f[1] -= model->rotor_drag_coefficient * spin * airspeed[1];
+    }
+}
+
 int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
                        const double *air, double *speeds, double *thrusts, double *force, double *torque) {
     int bad = first_non_finite(n, commands, row_stride);
@@ -113,25 +139,8 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
         f[1] = 0.0;
         f[2] = wrench[0];
         memcpy(torque + 3 * i, wrench + 1, 3 * sizeof(double));
-        if (!model->body_drag && !model->rotor_drag) {
-            continue;
-        }
-        const double *row = raw + FG_RAW_WIDTH * i;
-        double relative[3], airspeed[3];
-        for (int k = 0; k < 3; ++k) {
-            relative[k] = row[FG_RAW_VELOCITY + k] - (air != NULL ? air[3 * i + k] : 0.0);
-        }
-        to_body(row + FG_RAW_ROTATION, relative, airspeed);
-        if (model->body_drag) {
-            for (int k = 0; k < 3; ++k) {
-                f[k] -= 0.5 * model->air_density * model->drag_area[k] * fabs(airspeed[k]) * airspeed[k];
-            }
-        }
-        if (model->rotor_drag) {
-            const double *w = speeds + 4 * i;
-            double spin = w[0] + w[1] + w[2] + w[3];
-            f[0] -= model->rotor_drag_coefficient * spin * airspeed[0];
-            f[1] -= model->rotor_drag_coefficient * spin * airspeed[1];
+        if (model->body_drag || model->rotor_drag) {
+            subtract_drag(model, raw + FG_RAW_WIDTH * i, air != NULL ? air + 3 * i : NULL, speeds + 4 * i, f);
         }
     }
     return -1;
@@ -194,30 +203,29 @@ void fgw_rotation(const double *q, double *r) {
     r[6] = xz - wy;         r[7] = yz + wx;         r[8] = 1.0 - (xx + yy);
 }
 
-/* out = R^T v for the row-major body -> world matrix R. */
-static void to_body(const double *r, const double *v, double *out) {
-    for (int j = 0; j < 3; ++j) {
-        out[j] = fma(v[2], r[6 + j], fma(v[1], r[3 + j], fma(v[0], r[j], 0.0)));
+/* One packed row `out` (fgw_pack_states) from a raw row, the vehicle's rotor speeds and thrusts (4 each) and its
+ * local air velocity (3, world; NULL for still air). */
+static FG_CLONED_FOR("fma") void pack_row(const double *row, const double *speeds, const double *thrusts,
+                                          const double *air, double *out) {
+    const double *rotation = row + FG_RAW_ROTATION;
+    memcpy(out, row, FG_ROWS_SHARED_HEAD * sizeof(double)); /* position, velocity, quaternion */
+    to_body(rotation, row + FG_RAW_ANGULAR_VELOCITY, out + FG_PACKED_BODY_RATES);
+    memcpy(out + FG_PACKED_ROTOR_SPEEDS, speeds, 4 * sizeof(double));
+    memcpy(out + FG_PACKED_ROTOR_THRUSTS, thrusts, 4 * sizeof(double));
+    to_body(rotation, row + FG_RAW_VELOCITY, out + FG_PACKED_AIRSPEED_BODY);
+    if (air != NULL) {
+        double air_body[3];
+        to_body(rotation, air, air_body);
+        for (int j = 0; j < 3; ++j) {
+            out[FG_PACKED_AIRSPEED_BODY + j] -= air_body[j];
+        }
     }
 }
 
 void fgw_pack_states(int n, const double *raw, const double *speeds, const double *thrusts, const double *air,
                      double *packed) {
     for (int i = 0; i < n; ++i) {
-        const double *row = raw + FG_RAW_WIDTH * i;
-        const double *rotation = row + FG_RAW_ROTATION;
-        double *out = packed + FG_PACKED_WIDTH * i;
-        memcpy(out, row, FG_ROWS_SHARED_HEAD * sizeof(double)); /* position, velocity, quaternion */
-        to_body(rotation, row + FG_RAW_ANGULAR_VELOCITY, out + FG_PACKED_BODY_RATES);
-        memcpy(out + FG_PACKED_ROTOR_SPEEDS, speeds + 4 * i, 4 * sizeof(double));
-        memcpy(out + FG_PACKED_ROTOR_THRUSTS, thrusts + 4 * i, 4 * sizeof(double));
-        to_body(rotation, row + FG_RAW_VELOCITY, out + FG_PACKED_AIRSPEED_BODY);
-        if (air != NULL) {
-            double air_body[3];
-            to_body(rotation, air + 3 * i, air_body);
-            for (int j = 0; j < 3; ++j) {
-                out[FG_PACKED_AIRSPEED_BODY + j] -= air_body[j];
-            }
-        }
+        pack_row(raw + FG_RAW_WIDTH * i, speeds + 4 * i, thrusts + 4 * i, air != NULL ? air + 3 * i : NULL,
+                 packed + FG_PACKED_WIDTH * i);
     }
 }
