@@ -3,6 +3,9 @@ the same seed, through autoresets, in both autoreset modes; the Gymnasium layout
 
 from __future__ import annotations
 
+import itertools
+from collections.abc import Callable
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -41,13 +44,16 @@ def test_envs_spread_over_several_pybullet_clients_fly_as_the_single_envs(env_id
     _assert_each_env_flies_as_its_single_env(env_id, kwargs, AutoresetMode.NEXT_STEP, clients=2)
 
 
-def _assert_each_env_flies_as_its_single_env(env_id: str, kwargs: dict, mode: AutoresetMode, clients: int = 1) -> None:
-    """3 envs of ``env_id`` in one vector env (their vehicles in ``clients`` pybullet clients on pybullet) step by
-    step against 3 single envs seeded alike, through autoresets."""
-    count, seed, steps = 3, 11, 40
-    vector = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point",
-                          autoreset_mode=mode, **SHORT, **kwargs)
-    singles = [gym.make(env_id, **SHORT, **kwargs) for _ in range(count)]
+def _assert_each_env_flies_as_its_single_env(
+    env_id: str, kwargs: dict, mode: AutoresetMode, clients: int = 1, actions=_actions, steps: int = 40
+) -> list[str]:
+    """3 envs of ``env_id`` (``SHORT`` episodes unless ``kwargs`` say otherwise) in one vector env (their vehicles
+    in ``clients`` pybullet clients on pybullet) step by step against 3 single envs seeded alike, through
+    autoresets, for ``steps`` steps of ``actions(rng, count, size)``. Returns the outcomes of the episodes ended."""
+    count, seed = 3, 11
+    kwargs = {**SHORT, **kwargs}
+    vector = gym.make_vec(env_id, num_envs=count, vectorization_mode="vector_entry_point", autoreset_mode=mode, **kwargs)
+    singles = [gym.make(env_id, **kwargs) for _ in range(count)]
     try:
         assert isinstance(vector.unwrapped, VectorEnv)
         backend = vector.unwrapped.core.stack.world.backend
@@ -57,10 +63,10 @@ def _assert_each_env_flies_as_its_single_env(env_id: str, kwargs: dict, mode: Au
         np.testing.assert_array_equal(observations, np.stack(expected))
         rng = np.random.default_rng(3)
         pending = [False] * count
-        ends = 0
+        outcomes = []
         for _ in range(steps):
-            actions = _actions(rng, count, vector.single_action_space.shape[0])
-            observations, rewards, terminations, truncations, infos = vector.step(actions)
+            action = actions(rng, count, vector.single_action_space.shape[0])
+            observations, rewards, terminations, truncations, infos = vector.step(action)
             for index, single in enumerate(singles):
                 if pending[index]:  # NEXT_STEP: this step is the env's reset
                     observation, _ = single.reset()
@@ -68,13 +74,13 @@ def _assert_each_env_flies_as_its_single_env(env_id: str, kwargs: dict, mode: Au
                     assert rewards[index] == 0.0 and not terminations[index] and not truncations[index]
                     pending[index] = False
                     continue
-                observation, reward, terminated, truncated, info = single.step(actions[index])
+                observation, reward, terminated, truncated, info = single.step(action[index])
                 assert (rewards[index], terminations[index], truncations[index]) == (reward, terminated, truncated)
                 for key in NUMBERS:
                     assert infos[key][index] == info[key], key
                 assert infos["outcome"][index] == info["outcome"] and infos["collisions"][index] == info["collisions"]
                 if terminated or truncated:
-                    ends += 1
+                    outcomes.append(info["outcome"])
                     if mode is AutoresetMode.NEXT_STEP:
                         np.testing.assert_array_equal(observations[index], observation)
                         pending[index] = True
@@ -83,11 +89,38 @@ def _assert_each_env_flies_as_its_single_env(env_id: str, kwargs: dict, mode: Au
                         np.testing.assert_array_equal(observations[index], single.reset()[0])
                 else:
                     np.testing.assert_array_equal(observations[index], observation)
-        assert ends >= count  # every env went through at least one autoreset
+        assert len(outcomes) >= count  # every env went through at least one autoreset
+        return outcomes
     finally:
         vector.close()
         for single in singles:
             single.close()
+
+
+#: A low, unturned hover goal (m, rad) that position setpoints reach within about 1 s (and hold 1 s in 2 s).
+LOW_HOVER = {"height": 1.0, "yaw": 0.0, "action_type": "position", "backend": "analytic", "time_limit_s": 4.0}
+
+
+def _leave_and_return_setpoints() -> Callable[[np.random.Generator, int, int], np.ndarray]:
+    """Position setpoints (x, y, z, yaw) a few mm about the goal of ``LOW_HOVER`` (its arena's z spans 0 .. 4 m,
+    so z = 1 m is -0.5), a different jitter for each env and step, but 0.25 m above it on steps 35 .. 49: the
+    vehicles reach the goal, start holding, leave before the hold is complete, come back and hold again."""
+    steps = itertools.count()
+
+    def setpoints(rng: np.random.Generator, count: int, size: int) -> np.ndarray:
+        z = -0.375 if 35 <= next(steps) < 50 else -0.5
+        return (np.array([0.0, 0.0, z, 0.0]) + 0.001 * rng.uniform(-1.0, 1.0, (count, size))).astype(np.float32)
+
+    return setpoints
+
+
+def test_each_env_that_leaves_and_regains_the_hover_goal_succeeds_as_the_single_env():
+    # The climb and the excursion are judged by the batch, the steps near the goal by each env's own task,
+    # handed over by the batch (its hold, success reward and completion read the state the batch left).
+    outcomes = _assert_each_env_flies_as_its_single_env(
+        "formation_gym/Hover-v0", LOW_HOVER, AutoresetMode.NEXT_STEP, actions=_leave_and_return_setpoints(), steps=90
+    )
+    assert outcomes == ["success"] * 3
 
 
 def test_the_vector_env_has_the_gymnasium_layout_and_checks_its_arguments():
