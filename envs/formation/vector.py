@@ -46,10 +46,8 @@ import dataclasses
 from collections.abc import Sequence
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
-from gymnasium.vector import AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space
+from gymnasium.vector import AutoresetMode
 
 from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.core import StepResult, enum_option
@@ -57,8 +55,9 @@ from formation_gym.envs.formation.base import FormationEnv, TeamReadout, check_t
 from formation_gym.envs.formation.observations import FormationLayout
 from formation_gym.envs.formation.tasks import FormationTask, Verdict
 from formation_gym.envs.outcome import Outcome
-from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds, reseed
 from formation_gym.envs.vector_core import VectorCore
+from formation_gym.envs.vector_env import NativeVectorEnv
+from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
 from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend
 from formation_gym.errors import ConfigError
 
@@ -96,7 +95,7 @@ class TeamBatch:
         return TeamVerdicts(len(time_s))
 
 
-class FormationVectorEnv(VectorEnv):
+class FormationVectorEnv(NativeVectorEnv):
     """M copies of a formation env class flown as one batch of agents x envs (module docstring).
 
     Args:
@@ -112,8 +111,6 @@ class FormationVectorEnv(VectorEnv):
     Raises:
         ConfigError: On a bad count, mode or argument, ``backend="pybullet"``, wind (and each env's own checks).
     """
-
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(
         self,
@@ -140,53 +137,35 @@ class FormationVectorEnv(VectorEnv):
         task_kwargs, options = split_task_arguments(task_class, kwargs)
         tasks: list[FormationTask] = [task_class(**task_kwargs) for _ in range(num_envs)]
         flight = flight_options(env_class.__name__, options)
-        self.core = core = VectorCore(tasks, flight, DEFAULT_FORMATION_EFFECTS, TeamBatch())
+        core = VectorCore(tasks, flight, DEFAULT_FORMATION_EFFECTS, TeamBatch())
         per_env = core.per_env
         self.num_formations = num_envs
         """M, the formation envs."""
         self.agents_per_env = per_env
         """n, the agents of each env (rows ``e * n .. e * n + n - 1`` are env e's)."""
-        self.num_envs = num_envs * per_env
         self.max_cycles = max_cycles
-        self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": core.agent_hz}
-        self.autoreset_mode = mode
-        self.render_mode = None
         self.layout = FormationLayout(per_env, neighbour_mode, neighbours, comm_range_m, tasks[0].features)
         writer = self.layout.writer(core.stack.world.spec.obstacles)
         self.readouts = [TeamReadout(task, writer, float(team_weight), float(collision_penalty)) for task in tasks]
         """Each env's readout (its task's view, observations, rewards and infos, as a formation env's)."""
-        self.single_observation_space = self.layout.box_space()
-        self.single_action_space = core.codec.space
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._generators: list[np.random.Generator | None] = [None] * num_envs
         self._steps = np.zeros(num_envs, dtype=np.int64)
         """(M,) agent steps since each env's reset (for ``max_cycles``)."""
-        self._pending = np.zeros(num_envs, dtype=bool)
-        """(M,) bool: the env's episode ended last step (NEXT_STEP: it starts again at the next)."""
-        self._started = False
+        self._init_vector(core, mode, self.layout.box_space(), rows=num_envs * per_env, episodes=num_envs)
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         self.core.require_open("reset()")
-        seeds = self._env_seeds(seed)
+        self._reset_every_env(self._env_seeds(seed))
         count = self.num_formations
-        reseed(self._generators, seeds)
-        for env in range(count):
-            self._reset_env(env)
-        self._pending[:] = False
-        self._started = True
         energy = self.core.stack.meter.infos()
         blocks, infos = zip(*(self._start(env, energy) for env in range(count)))
         return np.concatenate(blocks), vector_infos([info for block in infos for info in block])
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        self._require_started()
         core = self.core
-        core.require_open("step()")
-        if not self._started:
-            raise gym.error.ResetNeeded("call reset() before step()")
         starting = self._pending  # NEXT_STEP: their episode ended last step; it starts again now
         active = ~starting
         core.send(actions, active)
@@ -242,9 +221,6 @@ class FormationVectorEnv(VectorEnv):
             infos["final_info"] = {key: infos[key] for key in step_keys}
             infos["_final_info"] = ended_rows.copy()
         return observations, rewards.ravel(), terminations, truncations, infos
-
-    def close_extras(self, **kwargs: Any) -> None:
-        self.core.close()
 
     # ------------------------------------------------------------------ internals
     def _env_seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:

@@ -23,10 +23,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
-from gymnasium.vector import AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space
+from gymnasium.vector import AutoresetMode
 
 from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.energy.meter import INFO_KEYS
@@ -34,8 +32,9 @@ from formation_gym.envs.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.task import SingleTask, StepBatch, distances
-from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds, reseed
 from formation_gym.envs.vector_core import VectorCore, VectorStep
+from formation_gym.envs.vector_env import NativeVectorEnv
+from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
 from formation_gym.envs.world import DEFAULT_EFFECTS
 from formation_gym.errors import ConfigError
 
@@ -49,7 +48,7 @@ STEP_INFO_KEYS = (
 MASK_KEYS = tuple(f"_{key}" for key in (*INFO_KEYS, *STEP_INFO_KEYS))
 
 
-class SingleUAVVectorEnv(VectorEnv):
+class SingleUAVVectorEnv(NativeVectorEnv):
     """M copies of a single-UAV env class stepped as one (module docstring).
 
     Args:
@@ -62,8 +61,6 @@ class SingleUAVVectorEnv(VectorEnv):
     Raises:
         ConfigError: On a bad count, mode or argument (and each env's own checks).
     """
-
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(
         self, env_class: type[SingleUAVEnv], num_envs: int, *, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
@@ -81,50 +78,32 @@ class SingleUAVVectorEnv(VectorEnv):
         task_kwargs, options = split_task_arguments(task_class, kwargs)
         tasks: list[SingleTask] = [task_class(**task_kwargs) for _ in range(num_envs)]
         self.batch = task_class.batch_class(tasks)
-        self.core = core = VectorCore(tasks, flight_options(env_class.__name__, options), DEFAULT_EFFECTS, self.batch)
-        self.num_envs = num_envs
-        self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": core.agent_hz}
-        self.autoreset_mode = mode
-        self.render_mode = None
+        core = VectorCore(tasks, flight_options(env_class.__name__, options), DEFAULT_EFFECTS, self.batch)
         self.layout = ObservationLayout()
         self.writer = self.layout.writer(core.stack.world.spec.obstacles)
-        self.single_observation_space = self.layout.box_space()
-        self.single_action_space = core.codec.space
-        self.observation_space = batch_space(self.single_observation_space, num_envs)
-        self.action_space = batch_space(self.single_action_space, num_envs)
-        self._generators: list[np.random.Generator | None] = [None] * num_envs
+        self._init_vector(core, mode, self.layout.box_space(), rows=num_envs, episodes=num_envs)
         self._target_position = self._target_velocity = np.zeros((num_envs, 3))  # each env's target, world ENU m, m/s
-        self._pending = np.zeros(num_envs, dtype=bool)
-        """(M,) bool: the env's episode ended last step (NEXT_STEP: it starts again at the next)."""
-        self._started = False
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
     def reset(
         self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         self.core.require_open("reset()")
-        seeds = env_seeds(seed, self.num_envs)
-        reseed(self._generators, seeds)
-        for env, generator in enumerate(self._generators):
-            self.core.reset_env(env, generator)
-        self._pending = np.zeros(self.num_envs, dtype=bool)
-        self._started = True
+        self._reset_every_env(env_seeds(seed, self.num_envs))
         self._update_targets()
         infos = self._infos(None, self._reset_errors(np.arange(self.num_envs)))
         return self._observations(), infos
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        self._require_started()
         core = self.core
-        core.require_open("step()")
-        if not self._started:
-            raise gym.error.ResetNeeded("call reset() before step()")
         starting = self._pending.nonzero()[0]  # NEXT_STEP: their episode ended last step; it starts again now
         active = ~self._pending
         core.send(actions, active)
         step = core.advance(active)
         verdicts = step.verdicts
         for env in starting.tolist():
-            core.reset_env(env, self._generators[env])
+            self._reset_env(env)
         self._update_targets()
         tracking = verdicts.tracking_error_m
         if starting.size:
@@ -140,7 +119,7 @@ class SingleUAVVectorEnv(VectorEnv):
             final = observations
             ending = ended.nonzero()[0].tolist()
             for env in ending:
-                core.reset_env(env, self._generators[env])
+                self._reset_env(env)
             self._update_targets()
             observations = self._observations()
             infos["final_obs"] = np.empty(self.num_envs, dtype=object)  # one observation per ended env, None elsewhere
@@ -151,10 +130,10 @@ class SingleUAVVectorEnv(VectorEnv):
             infos["_final_info"] = ended.copy()
         return observations, rewards, terminations, truncations, infos
 
-    def close_extras(self, **kwargs: Any) -> None:
-        self.core.close()
-
     # ------------------------------------------------------------------ internals
+    def _reset_env(self, env: int) -> None:
+        self.core.reset_env(env, self._generators[env])
+
     def _update_targets(self) -> None:
         """Each env's target now (its task's, at its time)."""
         core = self.core
