@@ -26,7 +26,7 @@ if one is set, after ``max_steps`` agent steps).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -269,11 +269,7 @@ class FlightCore(CoreSetup):
         status = stack.controller.status.tolist()
         depleted = stack.meter.depleted.tolist()
         rows = states.rows
-        by_vehicle = None
-        if collisions:
-            by_vehicle = [[] for _ in range(self.num_vehicles)]
-            for event in collisions:
-                by_vehicle[event.vehicle].append(event)
+        by_vehicle = events_by_vehicle(collisions, self.num_vehicles)
         if by_vehicle is None and not any_flagged(rows, status, depleted, self._arena_low, self._arena_high):
             outcomes: list[Outcome | None] = [None] * self.num_vehicles  # the usual step: nothing to report
             own = None
@@ -358,6 +354,16 @@ def episode_outcome(
     if truncated:
         outcome = Outcome.TIME_LIMIT
     return outcome, terminated, truncated
+
+
+def events_by_vehicle(events: Sequence[CollisionEvent], count: int) -> list[list[CollisionEvent]] | None:
+    """The contact ``events`` of one step listed per vehicle (``count`` lists); None for a step without any."""
+    if not events:
+        return None
+    by_vehicle: list[list[CollisionEvent]] = [[] for _ in range(count)]
+    for event in events:
+        by_vehicle[event.vehicle].append(event)
+    return by_vehicle
 
 
 def any_flagged(

@@ -24,8 +24,8 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 
 from formation_gym.envs.core import (
-    TIME_LIMIT_SLACK_S, CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, horizon_steps,
-    vehicle_outcomes,
+    TIME_LIMIT_SLACK_S, CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, events_by_vehicle,
+    horizon_steps, vehicle_outcomes,
 )
 from formation_gym.envs.outcome import CRASHED_BIT, Outcome
 from formation_gym.envs.task import Task, Verdict
@@ -219,11 +219,7 @@ class VectorCore(CoreSetup):
         events = tuple(_local(event, first) for event in events)
         verdict = self.tasks[env].evaluate(time_s[env], states, events, self._windows[env])
         own_status = status[first : first + per_env]
-        by_vehicle = None
-        if events:
-            by_vehicle = [[] for _ in range(per_env)]
-            for event in events:
-                by_vehicle[event.vehicle].append(event)
+        by_vehicle = events_by_vehicle(events, per_env)
         if events or flagged:
             vehicles = vehicle_outcomes(
                 states.rows, by_vehicle, own_status, depleted[first : first + per_env],
