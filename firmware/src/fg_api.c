@@ -52,6 +52,8 @@ int32_t fg_init(fg_instance *instance, const fg_params *params)
     instance->params = *params;
     fg_mixer_init(&instance->mixer, &instance->params);
     instance->crash_tilt_cosine = cos(instance->params.crash_tilt);
+    fg_sincos_memo_reset(&instance->yaw_trig);
+    fg_velocity_memo_reset(&instance->velocity_command, &instance->params);
     instance->magic = FG_INSTANCE_MAGIC;
     return fg_reset(instance);
 }
@@ -121,7 +123,7 @@ static uint32_t fly(fg_instance *instance, const fg_vehicle_state *vehicle, cons
     fg_setpoint setpoint;
     uint32_t status = 0;
     int i;
-    fg_modes_setpoint(&instance->state, params, vehicle, &setpoint);
+    fg_modes_setpoint(&instance->state, params, vehicle, &instance->velocity_command, &setpoint);
     if (setpoint.kind == FG_SETPOINT_MOTORS) {
         double rotor_thrust[4];
         for (i = 0; i < 4; ++i) {
@@ -142,12 +144,22 @@ static uint32_t fly(fg_instance *instance, const fg_vehicle_state *vehicle, cons
         return status;
     }
     fg_euler_rates_from_body_rates(euler, vehicle->body_rates, euler_rates);
-    status |= fg_controller_update(params, &setpoint, vehicle, euler, euler_rates, thrust_demand, moments);
+    status |= fg_controller_update(params, &setpoint, vehicle, euler, euler_rates, &instance->yaw_trig, thrust_demand,
+                                   moments);
     if (fg_mixer_mix(&instance->mixer, params, *thrust_demand, moments, output->rotor_speeds, &output->thrust,
                      output->moments)) {
         status |= FG_STATUS_SATURATED;
     }
     return status;
+}
+
+/* Zero rotor speeds, thrust and moments: the fields of an output that fly writes (fill_output and
+ * fg_step's euler copy write all the others). */
+static void clear_actuation(fg_output *output)
+{
+    memset(output->rotor_speeds, 0, sizeof output->rotor_speeds);
+    output->thrust = 0.0;
+    memset(output->moments, 0, sizeof output->moments);
 }
 
 /* Status bits that describe the instance rather than this step. */
@@ -180,7 +192,7 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
                  fg_output *output)
 {
     fg_state *state;
-    fg_vehicle_state normalised;
+    double quaternion[4]; /* vehicle->quaternion scaled to unit norm */
     double euler[3], tilt_cosine, norm, thrust_demand = 0.0;
     uint32_t status = 0;
     int i;
@@ -195,7 +207,7 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
     state = &instance->state;
     state->tick += 1;
 
-    if (!fg_validate_vehicle_state(vehicle)) {
+    if (!fg_validate_vehicle_state(vehicle, &norm)) {
         /* Blind: repeat the last output, leave the command for when the state is back. */
         fg_link_tick(&state->link);
         status = FG_STATUS_STATE_INVALID;
@@ -207,14 +219,13 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
         output->status = status | standing_status(state);
         return output->status;
     }
-    normalised = *vehicle;
-    norm = sqrt(vehicle->quaternion[0] * vehicle->quaternion[0] + vehicle->quaternion[1] * vehicle->quaternion[1] +
-                vehicle->quaternion[2] * vehicle->quaternion[2] + vehicle->quaternion[3] * vehicle->quaternion[3]);
+    /* The attitude enters below only through euler and tilt_cosine; everything that takes *vehicle reads
+     * its position, velocity and body rates alone. */
     for (i = 0; i < 4; ++i) {
-        normalised.quaternion[i] = vehicle->quaternion[i] / norm;
+        quaternion[i] = vehicle->quaternion[i] / norm;
     }
-    fg_euler_from_quaternion(normalised.quaternion, euler);
-    tilt_cosine = fg_tilt_cosine(normalised.quaternion);
+    fg_euler_from_quaternion(quaternion, euler);
+    tilt_cosine = fg_tilt_cosine(quaternion);
 
     if (!fg_link_is_fresh(&state->link, command->sequence)) {
         fg_link_tick(&state->link);
@@ -222,21 +233,22 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
         fg_link_tick(&state->link);
         status |= FG_STATUS_COMMAND_INVALID;
     } else {
-        status |= accept_command(instance, command, &normalised, euler, tilt_cosine);
+        status |= accept_command(instance, command, vehicle, euler, tilt_cosine);
     }
-    check_failsafe(instance, &normalised, euler);
+    check_failsafe(instance, vehicle, euler);
     if (fg_detect_crash(&state->detector, &instance->params, instance->crash_tilt_cosine, tilt_cosine, state->armed)) {
         state->armed = 0;
     }
 
-    memset(output, 0, sizeof *output);
     if (state->armed) {
-        status |= fly(instance, &normalised, euler, output, &thrust_demand);
+        status |= fly(instance, vehicle, euler, output, &thrust_demand);
+    } else {
+        clear_actuation(output);
     }
-    if (fg_detect_landed(&state->detector, &instance->params, &normalised, state->armed, thrust_demand) &&
+    if (fg_detect_landed(&state->detector, &instance->params, vehicle, state->armed, thrust_demand) &&
         state->armed && state->mode == FG_MODE_RETURN_TO_HOME && fg_rth_on_landed(&state->rth)) {
         state->armed = 0;
-        memset(output, 0, sizeof *output);
+        clear_actuation(output);
     }
     memcpy(output->euler, euler, sizeof output->euler);
     fill_output(instance, status, output);

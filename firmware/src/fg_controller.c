@@ -15,9 +15,10 @@ static double commanded_acceleration(const fg_params *params, const fg_reference
 }
 
 uint32_t fg_controller_update(const fg_params *params, const fg_setpoint *setpoint, const fg_vehicle_state *state,
-                              const double euler[3], const double euler_rates[3], double *thrust, double moments[3])
+                              const double euler[3], const double euler_rates[3], fg_sincos_memo *yaw_trig,
+                              double *thrust, double moments[3])
 {
-    const fg_reference *reference = &setpoint->reference;
+    const fg_reference *reference = setpoint->reference;
     const double g = params->gravity;
     double tilt[2]; /* phi_c, theta_c */
     uint32_t status = 0;
@@ -30,7 +31,8 @@ uint32_t fg_controller_update(const fg_params *params, const fg_setpoint *setpoi
     if (setpoint->kind == FG_SETPOINT_POSITION) {
         const double ax = commanded_acceleration(params, reference, state, 0);
         const double ay = commanded_acceleration(params, reference, state, 1);
-        const double s_psi = sin(reference->yaw), c_psi = cos(reference->yaw);
+        double s_psi, c_psi;
+        fg_sincos_memo_get(yaw_trig, reference->yaw, &s_psi, &c_psi);
         tilt[0] = (ax * s_psi - ay * c_psi) / g;
         tilt[1] = (ax * c_psi + ay * s_psi) / g;
     } else {

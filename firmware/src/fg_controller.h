@@ -19,6 +19,7 @@
 
 #include <stdint.h>
 
+#include "fg_memo.h"
 #include "fg_path.h"
 #include "fg_types.h"
 
@@ -31,18 +32,20 @@ typedef enum {
 } fg_setpoint_kind;
 
 typedef struct {
-    int32_t kind;             /* fg_setpoint_kind */
-    fg_reference reference;   /* world ENU, rad */
-    double thrust;            /* N */
-    double roll;              /* phi_c, rad */
-    double pitch;             /* theta_c, rad */
-    double rotor_speeds[4];   /* rad/s */
+    int32_t kind;                  /* fg_setpoint_kind */
+    const fg_reference *reference; /* the mode's reference (the instance's state.reference), world ENU, rad */
+    double thrust;                 /* N */
+    double roll;                   /* phi_c, rad */
+    double pitch;                  /* theta_c, rad */
+    double rotor_speeds[4];        /* rad/s */
 } fg_setpoint;
 
 /* u_F (N) and u_M (body FLU, N m) for a non-MOTORS setpoint. euler and
- * euler_rates are the measured Z-X-Y angles (rad) and their rates (rad/s).
+ * euler_rates are the measured Z-X-Y angles (rad) and their rates (rad/s);
+ * yaw_trig remembers sin and cos of psi_d between steps.
  * Returns FG_STATUS_TILT_LIMITED if (phi_c, theta_c) was clipped, else 0. */
 uint32_t fg_controller_update(const fg_params *params, const fg_setpoint *setpoint, const fg_vehicle_state *state,
-                              const double euler[3], const double euler_rates[3], double *thrust, double moments[3]);
+                              const double euler[3], const double euler_rates[3], fg_sincos_memo *yaw_trig,
+                              double *thrust, double moments[3]);
 
 #endif /* FG_CONTROLLER_H */

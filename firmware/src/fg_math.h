@@ -12,13 +12,15 @@
 
 /* fmax(a, b), calling the library only where its answer is its own choice: a NaN argument, or two zeros (fmax may
  * return either sign). Elsewhere fmax returns the larger of two different numbers, or the one double two equal
- * non-zero numbers are, which the comparisons give without the call. */
+ * non-zero numbers are, which the comparisons give without the call. Once a > b has failed, a >= b holds only
+ * for a == b with neither a NaN, and then fabs(a) > 0.0 is a != 0.0: comparisons the compiler branches on at
+ * once, where == and != also need a test for an unordered pair. */
 static inline double fg_fmax(double a, double b)
 {
     if (a > b) {
         return a;
     }
-    if (a < b || (a == b && a != 0.0)) {
+    if (a < b || (a >= b && fabs(a) > 0.0)) {
         return b;
     }
     return fmax(a, b);
@@ -30,7 +32,7 @@ static inline double fg_fmin(double a, double b)
     if (a < b) {
         return a;
     }
-    if (a > b || (a == b && a != 0.0)) {
+    if (a > b || (a <= b && fabs(a) > 0.0)) {
         return b;
     }
     return fmin(a, b);

@@ -19,20 +19,40 @@ void fg_modes_enter(fg_state *state, const fg_params *params, int32_t mode, cons
     }
 }
 
-/* VELOCITY: integrate the clipped velocity and yaw rate into the reference. */
-static void integrate_velocity(fg_reference *reference, const fg_command *command, const fg_params *params)
+/* The memo of velocity (m/s) and yaw_rate (rad/s) clipped: the horizontal velocity to max_horizontal_speed in
+ * norm, the vertical to max_vertical_speed, the yaw rate to max_yaw_rate. */
+static void clip_velocity(fg_velocity_memo *memo, const double velocity[3], double yaw_rate, const fg_params *params)
 {
-    double velocity[3];
+    memcpy(memo->commanded_velocity, velocity, sizeof memo->commanded_velocity);
+    memo->commanded_yaw_rate = yaw_rate;
+    memcpy(memo->velocity, velocity, sizeof memo->velocity);
+    fg_limit_norm(memo->velocity, 2, params->max_horizontal_speed);
+    memo->velocity[2] = fg_clamp(memo->velocity[2], -params->max_vertical_speed, params->max_vertical_speed);
+    memo->yaw_rate = fg_clamp(yaw_rate, -params->max_yaw_rate, params->max_yaw_rate);
+}
+
+void fg_velocity_memo_reset(fg_velocity_memo *memo, const fg_params *params)
+{
+    static const double zero[3] = {0.0, 0.0, 0.0};
+    clip_velocity(memo, zero, 0.0, params);
+}
+
+/* VELOCITY: integrate the clipped velocity and yaw rate into the reference. They are clipped again only for
+ * command values other than the memo's. */
+static void integrate_velocity(fg_reference *reference, const fg_command *command, fg_velocity_memo *memo,
+                               const fg_params *params)
+{
     int i;
-    memcpy(velocity, command->velocity, sizeof velocity);
-    fg_limit_norm(velocity, 2, params->max_horizontal_speed);
-    velocity[2] = fg_clamp(velocity[2], -params->max_vertical_speed, params->max_vertical_speed);
+    if (memcmp(command->velocity, memo->commanded_velocity, sizeof memo->commanded_velocity) != 0 ||
+        memcmp(&command->yaw_rate, &memo->commanded_yaw_rate, sizeof memo->commanded_yaw_rate) != 0) {
+        clip_velocity(memo, command->velocity, command->yaw_rate, params);
+    }
     for (i = 0; i < 3; ++i) {
-        reference->position[i] += velocity[i] * params->dt;
-        reference->velocity[i] = velocity[i];
+        reference->position[i] += memo->velocity[i] * params->dt;
+        reference->velocity[i] = memo->velocity[i];
         reference->acceleration[i] = 0.0;
     }
-    reference->yaw_rate = fg_clamp(command->yaw_rate, -params->max_yaw_rate, params->max_yaw_rate);
+    reference->yaw_rate = memo->yaw_rate;
     reference->yaw = fg_wrap_angle(reference->yaw + reference->yaw_rate * params->dt);
     reference->yaw_acceleration = 0.0;
 }
@@ -47,7 +67,7 @@ static void extrapolate_trajectory(fg_reference *reference, const fg_command *co
 }
 
 void fg_modes_setpoint(fg_state *state, const fg_params *params, const fg_vehicle_state *vehicle,
-                       fg_setpoint *setpoint)
+                       fg_velocity_memo *velocity_command, fg_setpoint *setpoint)
 {
     const fg_command *command = &state->command;
     fg_reference *reference = &state->reference;
@@ -71,7 +91,7 @@ void fg_modes_setpoint(fg_state *state, const fg_params *params, const fg_vehicl
         }
         break;
     case FG_MODE_VELOCITY:
-        integrate_velocity(reference, command, params);
+        integrate_velocity(reference, command, velocity_command, params);
         break;
     case FG_MODE_TRAJECTORY:
         extrapolate_trajectory(reference, command, &state->link, params);
@@ -85,5 +105,5 @@ void fg_modes_setpoint(fg_state *state, const fg_params *params, const fg_vehicl
     default: /* FG_MODE_POSITION_HOLD: the reference latched on entry */
         break;
     }
-    setpoint->reference = *reference;
+    setpoint->reference = reference;
 }

@@ -21,12 +21,16 @@
 #include "fg_controller.h"
 #include "fg_state.h"
 
+/* A velocity memo (fg_memo.h) of the all-zero command. */
+void fg_velocity_memo_reset(fg_velocity_memo *memo, const fg_params *params);
+
 /* Switch to `mode` with the vehicle at vehicle->position (m) and yaw `yaw` (rad). */
 void fg_modes_enter(fg_state *state, const fg_params *params, int32_t mode, const fg_vehicle_state *vehicle,
                     double yaw);
 
-/* One step of the active mode: updates state->reference and fills the setpoint. */
+/* One step of the active mode: updates state->reference and fills the setpoint, whose reference
+ * points at state->reference. velocity_command remembers VELOCITY mode's clipped command. */
 void fg_modes_setpoint(fg_state *state, const fg_params *params, const fg_vehicle_state *vehicle,
-                       fg_setpoint *setpoint);
+                       fg_velocity_memo *velocity_command, fg_setpoint *setpoint);
 
 #endif /* FG_MODES_H */

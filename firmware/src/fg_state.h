@@ -12,6 +12,7 @@
 
 #include "fg_detect.h"
 #include "fg_failsafe.h"
+#include "fg_memo.h"
 #include "fg_mission.h"
 #include "fg_mixer.h"
 #include "fg_path.h"
@@ -43,6 +44,8 @@ typedef struct {
     fg_params params;         /* read-only after fg_init */
     fg_mixer mixer;           /* derived from params by fg_init */
     double crash_tilt_cosine; /* cos(params.crash_tilt), by fg_init: the crash detector's bound on the tilt cosine */
+    fg_sincos_memo yaw_trig;  /* sin, cos of the yaw reference (fg_memo.h): it moves only while a yaw is commanded */
+    fg_velocity_memo velocity_command; /* VELOCITY mode's clipped command (fg_memo.h): new only with a packet */
     fg_state state;
 } fg_instance;
 

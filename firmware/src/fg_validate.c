@@ -78,7 +78,7 @@ fg_param_field fg_validate_params(const fg_params *p)
     return FG_PARAM_NONE;
 }
 
-int fg_validate_vehicle_state(const fg_vehicle_state *state)
+int fg_validate_vehicle_state(const fg_vehicle_state *state, double *quaternion_norm)
 {
     double norm;
     if (!fg_all_within(state->position, 3, FG_INPUT_MAX_ABS_POSITION_M) ||
@@ -89,6 +89,7 @@ int fg_validate_vehicle_state(const fg_vehicle_state *state)
     }
     norm = sqrt(state->quaternion[0] * state->quaternion[0] + state->quaternion[1] * state->quaternion[1] +
                 state->quaternion[2] * state->quaternion[2] + state->quaternion[3] * state->quaternion[3]);
+    *quaternion_norm = norm;
     return norm >= FG_INPUT_MIN_QUATERNION_NORM && norm <= FG_INPUT_MAX_QUATERNION_NORM;
 }
 

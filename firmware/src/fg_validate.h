@@ -13,8 +13,10 @@
  * checked by the mixer (invertible). */
 fg_param_field fg_validate_params(const fg_params *params);
 
-/* 1 if the vehicle state is finite and within the FG_INPUT_* bounds. */
-int fg_validate_vehicle_state(const fg_vehicle_state *state);
+/* 1 if the vehicle state is finite and within the FG_INPUT_* bounds. Once the quaternion's components
+ * pass their bound, *quaternion_norm is set to its Euclidean norm: fg_step normalises with the value
+ * checked here rather than taking the same root twice. */
+int fg_validate_vehicle_state(const fg_vehicle_state *state, double *quaternion_norm);
 
 /* 1 if every command field is finite and within the FG_INPUT_* bounds and mode/arm are known. */
 int fg_validate_command(const fg_command *command);
