@@ -108,11 +108,10 @@ class FlightStack:
         """The ticks of the last :meth:`run`: end states, cumulative energy and the tick of each collision."""
         batch = self.controller.kernel_batch
         batch.row_stride = PACKED_WIDTH  # the true rows and the estimate rows alike
-        meter: object = self.meter.kernel_meter
-        meter_address: int | tuple[int, ...] = ctypes.addressof(self.meter.kernel_meter)
+        meter = self.meter.kernel_meter
         if self.world.num_groups > 1:  # each vehicle group's energy accounted as by a meter of the group alone
-            meter = self.meter.group_kernel_meters(self.world.group_size)
-            meter_address = tuple(ctypes.addressof(group) for group in meter)
+            meter = self.meter.group_kernel_meter(self.world.group_size)
+        meter_address = ctypes.addressof(meter)
         self.world.attach(
             (function_address(load_firmware(), "fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
             (function_address(load_energy_kernel(), "fge_meter_tick"), meter, meter_address),
@@ -147,26 +146,31 @@ class FlightStack:
         return self.states
 
     def reset_vehicles(
-        self, vehicles: Sequence[int], positions: np.ndarray, yaws: np.ndarray, rng: np.random.Generator
+        self, vehicles: Sequence[int], positions: np.ndarray, yaws: np.ndarray, rngs: Sequence[np.random.Generator]
     ) -> VehicleStates:
         """Only the vehicles ``vehicles`` (indices) start over as :meth:`reset` starts them: at rest at ``positions``
         (K, 3) m with headings ``yaws`` (K,) rad (on the ground or hovering by the same rule), firmware at
-        power-on, energy accounts zeroed and, with sensor noise, their estimator streams seeded from ``rng``
-        (``rng`` gives them the same seeds as a :meth:`reset` of a stack of those K vehicles, in order). The
-        other vehicles, the wind, the clock and the trace of the last run are left as they are; see
+        power-on, energy accounts zeroed and, with sensor noise, their estimator streams seeded from ``rngs``: the
+        K vehicles split in order into len(rngs) blocks of equal size, each block's seeds drawn from its generator
+        (the seeds a :meth:`reset` of a stack of that block's vehicles draws). The other vehicles, the wind, the
+        clock and the trace of the last run are left as they are; see
         :meth:`World.reset_vehicles <formation_gym.envs.world.World.reset_vehicles>` for when such a vehicle
         flies bit for bit as it would alone.
 
         Raises:
-            ConfigError: An index out of range or repeated, or poses of the wrong shape or not finite.
+            ConfigError: An index out of range or repeated, poses of the wrong shape or not finite, or no generators
+                or a number of them that does not divide K.
         """
         rows = [int(index) for index in vehicles]
+        if not rngs or len(rows) % len(rngs):
+            raise ConfigError("rngs", len(rngs), f"must be one generator per block of an equal share of the {len(rows)} vehicles")
         positions, airborne = self._starts(positions)
         self.states = self.world.reset_vehicles(rows, positions, yaws, hover=airborne)
         self.controller.reset(rows)
         self.meter.reset(vehicles=rows)
         if self.estimator is not None:
-            self.estimator.reset_vehicles(rows, draw_seeds(rng, len(rows)))
+            block = len(rows) // len(rngs)
+            self.estimator.reset_vehicles(rows, np.concatenate([draw_seeds(rng, block) for rng in rngs]))
         return self.states
 
     def _starts(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -5,8 +5,8 @@ vehicles of different envs do not see each other: their contacts and wakes are
 switched off between groups, so each env flies as if alone in its world, bit
 for bit like the env made on its own with the same seed (tests). Each env has
 its own task object, clock, step count and episode generator, and resets on
-its own (:meth:`VectorCore.reset_env`: its vehicles, their firmware instances,
-their battery accounts), while one agent step of all M is one action write, one
+its own (:meth:`VectorCore.reset_envs`: its vehicles, their firmware instances,
+their battery accounts; the envs that restart together in one call), while one agent step of all M is one action write, one
 call into the C tick loop for every vehicle of every env, and one observation
 build. The task verdicts are the task kind's batch's (:class:`VerdictBatch`), one
 pass over arrays for the envs to which nothing happened (no contact event, no
@@ -124,17 +124,27 @@ class VectorCore(CoreSetup):
         """The vehicle indices of env ``env``."""
         return range(env * self.per_env, (env + 1) * self.per_env)
 
-    def reset_env(self, env: int, rng: np.random.Generator) -> None:
-        """A new episode of env ``env`` (its task's start, drawn from ``rng``; its vehicles' firmware at power-on,
-        armed by their next action); the other envs fly on untouched."""
+    def reset_envs(self, envs: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
+        """New episodes of the envs ``envs`` (indices), each its task's start drawn from its generator of ``rngs``,
+        their vehicles' firmware at power-on (armed by their next action), in one reset of all their vehicles; the
+        other envs fly on untouched."""
         self.require_open("reset()")
-        task = self.tasks[env]
-        start = task.reset(rng)
-        window = slice(env * self.per_env, (env + 1) * self.per_env)
-        self._low[window], self._high[window] = arena_limits(task)
-        self.stack.reset_vehicles(list(self.vehicles_of(env)), start.positions, start.yaws, rng)
-        self._arm_pending[env] = True
-        self.time_s[env] = 0.0
+        if not envs:
+            return
+        per_env = self.per_env
+        vehicles: list[int] = []
+        positions, yaws = [], []
+        for env, rng in zip(envs, rngs, strict=True):
+            task = self.tasks[env]
+            start = task.reset(rng)
+            window = slice(env * per_env, (env + 1) * per_env)
+            self._low[window], self._high[window] = arena_limits(task)
+            vehicles.extend(self.vehicles_of(env))
+            positions.append(start.positions)
+            yaws.append(start.yaws)
+        self.stack.reset_vehicles(vehicles, np.concatenate(positions), np.concatenate(yaws), rngs)
+        self._arm_pending[envs] = True
+        self.time_s[envs] = 0.0
 
     def states_of(self, env: int) -> VehicleStates:
         """Env ``env``'s vehicles' true states (a view; vehicle 0 is the env's first)."""

@@ -2,7 +2,7 @@
 the Gymnasium attributes, each env's episode generator, the NEXT_STEP restarts pending, and reset before step.
 
 A subclass builds its core and its observation layout, calls :meth:`NativeVectorEnv._init_vector`, and
-defines :meth:`NativeVectorEnv._reset_env` (a new episode of one env from its generator).
+defines :meth:`NativeVectorEnv._reset_envs` (new episodes of some envs, each from its generator).
 """
 
 from __future__ import annotations
@@ -43,15 +43,14 @@ class NativeVectorEnv(VectorEnv):
         """(episodes,) bool: the env's episode ended last step (NEXT_STEP: it starts again at the next)."""
         self._started = False
 
-    def _reset_env(self, env: int) -> None:
-        """A new episode of env ``env`` from its generator."""
+    def _reset_envs(self, envs: list[int]) -> None:
+        """New episodes of the envs ``envs`` (indices), each from its generator."""
         raise NotImplementedError
 
     def _reset_every_env(self, seeds: list[int | None]) -> None:
         """Reseed the envs from ``seeds`` (:func:`~.vector_options.reseed`), reset each, none pending."""
         reseed(self._generators, seeds)
-        for env in range(len(self._generators)):
-            self._reset_env(env)
+        self._reset_envs(list(range(len(self._generators))))
         self._pending = np.zeros(len(self._generators), dtype=bool)
         self._started = True
 

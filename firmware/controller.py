@@ -134,6 +134,7 @@ class FlightController:
         self._state_size = int(self._lib.fg_state_size())
         # float64 storage keeps each opaque instance 8-byte aligned.
         self._instances = np.zeros(num_vehicles * self._instance_size // 8, dtype=np.float64)
+        self._first_instance = self._instances.ctypes.data  # address of instance 0 (the array never moves)
         self._vehicle_states = np.zeros(num_vehicles, dtype=VEHICLE_STATE_DTYPE)
         self.commands = np.zeros(num_vehicles, dtype=COMMAND_DTYPE)
         self.outputs = np.zeros(num_vehicles, dtype=OUTPUT_DTYPE)
@@ -187,7 +188,7 @@ class FlightController:
     def _instance_pointer(self, index: int) -> int:
         if not 0 <= index < self.num_vehicles:
             raise ConfigError("vehicle", index, f"must be in [0, {self.num_vehicles})")
-        return self._instances.ctypes.data + index * self._instance_size
+        return self._first_instance + index * self._instance_size
 
     def reset(self, vehicles: Sequence[int] | None = None) -> None:
         """Instances back to power-on (disarmed, landed, no mission), their commands and outputs zeroed: every
@@ -199,13 +200,9 @@ class FlightController:
         indices = range(self.num_vehicles) if vehicles is None else [int(index) for index in vehicles]
         for index in indices:
             self._lib.fg_reset(self._instance_pointer(index))
-        if vehicles is None:
-            self.commands[:] = np.zeros(1, dtype=COMMAND_DTYPE)
-            self.outputs[:] = np.zeros(1, dtype=OUTPUT_DTYPE)
-            return
-        for index in indices:
-            self.commands[index] = np.zeros(1, dtype=COMMAND_DTYPE)
-            self.outputs[index] = np.zeros(1, dtype=OUTPUT_DTYPE)
+        rows = slice(None) if vehicles is None else indices
+        self.commands[rows] = np.zeros(1, dtype=COMMAND_DTYPE)
+        self.outputs[rows] = np.zeros(1, dtype=OUTPUT_DTYPE)
 
     def command(
         self,

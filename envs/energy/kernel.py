@@ -23,7 +23,7 @@ from formation_gym.c_libraries import CLibrary, library_path, open_c_library
 LIBRARY_PATH = library_path(__file__, "fgenergy")
 
 #: Must equal FGE_ABI_VERSION in src/fg_energy.h.
-ABI_VERSION = 1
+ABI_VERSION = 2
 
 #: Rows of the per-rotor work buffer (fg_energy.h).
 X, MU, LAMBDA, FLOOR, ARG, IDEAL, PARASITE, SHAFT, CURRENT, VOLTAGE, ROWS = range(11)
@@ -74,6 +74,7 @@ class MeterStruct(ctypes.Structure):
         ("power_params", ctypes.c_void_p),
         ("battery_params", ctypes.c_void_p),
         ("n", ctypes.c_int),
+        ("group_size", ctypes.c_int),
         ("dt", ctypes.c_double),
         ("thrust_column", ctypes.c_ssize_t),
         ("speed_column", ctypes.c_ssize_t),

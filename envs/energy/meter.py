@@ -86,7 +86,7 @@ class EnergyMeter:
         self._rotor_shape = (self.num_vehicles, 4)
         self._air_shape = (self.num_vehicles, 3)
         self._energy_j = np.zeros(self.num_vehicles)
-        self._step_start_j = [0.0] * self.num_vehicles  # energy at the step's start, J (floats: the cheapest copy)
+        self._step_start_j = np.zeros(self.num_vehicles)  # energy at the step's start, J
         self._step_start_ticks = 0
         self._power = np.zeros(self.num_vehicles)
         self._new_power = np.zeros(self.num_vehicles)
@@ -94,11 +94,12 @@ class EnergyMeter:
         self._addresses = tuple(kernel.address(array) for array in (self._new_power, self._power, self._energy_j))
         self._kernel = kernel.load_kernel()
         self._work = np.zeros((kernel.ROWS, 4 * self.num_vehicles))
-        self._group_work: list[np.ndarray] = []  # the work rows of group_kernel_meters' meters
+        self._group_work: list[np.ndarray] = []  # the work rows of group_kernel_meter's meters
         battery_state = (self.battery.soc, self.battery.voltage, self.battery.current, self.battery.depleted)
         self.kernel_meter = kernel.MeterStruct(
             ctypes.addressof(model.power_kernel.params), ctypes.addressof(self.battery.kernel_params),
-            self.num_vehicles, self.dt, STATE_FIELDS["rotor_thrusts"].start, STATE_FIELDS["rotor_speeds"].start,
+            self.num_vehicles, self.num_vehicles, self.dt,  # n, and one group of n
+            STATE_FIELDS["rotor_thrusts"].start, STATE_FIELDS["rotor_speeds"].start,
             STATE_FIELDS["airspeed_body"].start, PACKED_WIDTH,
             *(array.ctypes.data for array in (self._work, self._new_power, self._power, self._energy_j, *battery_state)),
         )
@@ -106,33 +107,24 @@ class EnergyMeter:
         self._kernel_meter_ref = ctypes.byref(self.kernel_meter)
         self.ticks = 0
 
-    def group_kernel_meters(self, group_size: int) -> list[kernel.MeterStruct]:
-        """:attr:`kernel_meter` split into vehicle groups of ``group_size`` (which divides N): one ``fge_meter`` per
-        group over its vehicles' entries of the same arrays, each with its own work rows. The tick loop accounts
-        each group alone with them (the envs of a vector env), so whatever the power model decides for a whole
-        fleet (the Glauert iteration runs for every rotor once one is edgewise) is decided per group, as by a meter
-        of that group alone. Keep the meter alive while they are used."""
-        base = self.kernel_meter
-        per_vehicle = ("new_power", "power", "energy_j", "soc", "voltage", "current", "depleted")
-        sizes = {name: 1 if name == "depleted" else 8 for name in per_vehicle}  # bytes per entry (bool or float64)
-        meters = []
-        for first in range(0, self.num_vehicles, group_size):
-            work = np.zeros((kernel.ROWS, 4 * group_size))
-            self._group_work.append(work)
-            meter = kernel.MeterStruct(
-                base.power_params, base.battery_params, group_size, base.dt, base.thrust_column, base.speed_column,
-                base.air_column, base.row_stride, work.ctypes.data,
-                *(getattr(base, name) + first * sizes[name] for name in per_vehicle),
-            )
-            meters.append(meter)
-        return meters
+    def group_kernel_meter(self, group_size: int) -> kernel.MeterStruct:
+        """:attr:`kernel_meter` in vehicle groups of ``group_size`` (which divides N), with its own work rows: the
+        tick loop accounts each group as by a meter of the group alone (the envs of a vector env), so whatever the
+        power model decides for a whole fleet (the Glauert iteration runs for every rotor once one is edgewise) is
+        decided per group, and a refused vehicle stops the accounting at its group. Keep the meter alive while it
+        is used."""
+        work = np.zeros((kernel.ROWS, 4 * self.num_vehicles))
+        self._group_work.append(work)
+        meter = kernel.MeterStruct.from_buffer_copy(self.kernel_meter)
+        meter.group_size, meter.work = group_size, work.ctypes.data
+        return meter
 
     def reset(self, soc: float = 1.0, vehicles: Sequence[int] | None = None) -> None:
         """Start a new episode: energy 0, power 0 (mean power too), batteries at ``soc``; for every vehicle, or
         only for those of ``vehicles`` (indices: the others' accounts run on, and the tick count with them)."""
         if vehicles is None:
             self._energy_j.fill(0.0)
-            self._step_start_j = [0.0] * self.num_vehicles
+            self._step_start_j.fill(0.0)
             self._step_start_ticks = 0
             self._power.fill(0.0)
             self.battery.reset(soc)
@@ -141,13 +133,12 @@ class EnergyMeter:
         indices = [int(index) for index in vehicles]
         self._energy_j[indices] = 0.0
         self._power[indices] = 0.0
-        for index in indices:
-            self._step_start_j[index] = 0.0
+        self._step_start_j[indices] = 0.0
         self.battery.reset(soc, indices)
 
     def start_step(self) -> None:
         """Start an agent step: ``mean_power_w`` is over the ticks accounted from here on."""
-        self._step_start_j = self._energy_j.tolist()
+        np.copyto(self._step_start_j, self._energy_j)
         self._step_start_ticks = self.ticks
 
     def update(self, rotor_thrusts: np.ndarray, rotor_speeds: np.ndarray, airspeed_body: np.ndarray) -> None:
@@ -206,7 +197,7 @@ class EnergyMeter:
         """(N,) mean electrical power over the ticks since :meth:`start_step`, W (energy drawn / their duration;
         0 before any)."""
         duration = (self.ticks - self._step_start_ticks) * self.dt
-        return (self._energy_j - np.array(self._step_start_j)) / duration if duration > 0.0 else np.zeros(self.num_vehicles)
+        return (self._energy_j - self._step_start_j) / duration if duration > 0.0 else np.zeros(self.num_vehicles)
 
     @property
     def energy_j(self) -> np.ndarray:
@@ -245,7 +236,7 @@ class EnergyMeter:
         battery = self.battery
         energy_j = float(self._energy_j[vehicle])
         duration = (self.ticks - self._step_start_ticks) * self.dt
-        mean_power = (energy_j - self._step_start_j[vehicle]) / duration if duration > 0.0 else 0.0
+        mean_power = (energy_j - float(self._step_start_j[vehicle])) / duration if duration > 0.0 else 0.0
         return info_entries(
             float(self._power[vehicle]), mean_power, energy_j / SECONDS_PER_HOUR, float(battery.soc[vehicle]),
             float(battery.voltage[vehicle]), float(battery.current[vehicle]), bool(battery.depleted[vehicle]),
@@ -256,7 +247,7 @@ class EnergyMeter:
         battery = self.battery
         duration = (self.ticks - self._step_start_ticks) * self.dt
         columns = zip(
-            self._power.tolist(), self._energy_j.tolist(), self._step_start_j, battery.soc.tolist(),
+            self._power.tolist(), self._energy_j.tolist(), self._step_start_j.tolist(), battery.soc.tolist(),
             battery.voltage.tolist(), battery.current.tolist(), battery.depleted.tolist(),
         )
         # One pass, no column lists in between: this runs every step for every vehicle.

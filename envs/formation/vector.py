@@ -171,8 +171,7 @@ class FormationVectorEnv(NativeVectorEnv):
         core.send(actions, active)
         step = core.advance(active)
         self._steps += active
-        for env in np.flatnonzero(starting).tolist():
-            self._reset_env(env)
+        self._reset_envs(np.flatnonzero(starting).tolist())
         energy = core.stack.meter.infos()
         separations = core.stack.run_min_separation_m
         per_env, count = self.agents_per_env, self.num_formations
@@ -207,8 +206,7 @@ class FormationVectorEnv(NativeVectorEnv):
             final = observations
             observations = observations.copy()
             restarted = np.flatnonzero(ended).tolist()
-            for env in restarted:
-                self._reset_env(env)
+            self._reset_envs(restarted)
             energy = core.stack.meter.infos()
             for env in restarted:
                 observations[env * per_env : (env + 1) * per_env] = self._start(env, energy)[0]
@@ -234,10 +232,11 @@ class FormationVectorEnv(NativeVectorEnv):
             seed = list(seed)[:: self.agents_per_env]
         return env_seeds(seed, self.num_formations)
 
-    def _reset_env(self, env: int) -> None:
-        """A new episode of env ``env`` from its generator (its vehicles, firmware, batteries; its step count)."""
-        self.core.reset_env(env, self._generators[env])
-        self._steps[env] = 0
+    def _reset_envs(self, envs: list[int]) -> None:
+        """New episodes of the envs ``envs`` from their generators (their vehicles, firmware, batteries; their step
+        counts)."""
+        self.core.reset_envs(envs, [self._generators[env] for env in envs])
+        self._steps[envs] = 0
 
     def _start(self, env: int, energy: list[dict[str, Any]]) -> tuple[np.ndarray, list[dict[str, Any]]]:
         """Env ``env``'s observations and agents' infos just after its reset, from the meter's ``energy`` entries

@@ -102,8 +102,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         core.send(actions, active)
         step = core.advance(active)
         verdicts = step.verdicts
-        for env in starting.tolist():
-            self._reset_env(env)
+        self._reset_envs(starting.tolist())
         self._update_targets()
         tracking = verdicts.tracking_error_m
         if starting.size:
@@ -118,8 +117,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         if ended.any():
             final = observations
             ending = ended.nonzero()[0].tolist()
-            for env in ending:
-                self._reset_env(env)
+            self._reset_envs(ending)
             self._update_targets()
             observations = self._observations()
             infos["final_obs"] = np.empty(self.num_envs, dtype=object)  # one observation per ended env, None elsewhere
@@ -131,8 +129,8 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         return observations, rewards, terminations, truncations, infos
 
     # ------------------------------------------------------------------ internals
-    def _reset_env(self, env: int) -> None:
-        self.core.reset_env(env, self._generators[env])
+    def _reset_envs(self, envs: list[int]) -> None:
+        self.core.reset_envs(envs, [self._generators[env] for env in envs])
 
     def _update_targets(self) -> None:
         """Each env's target now (its task's, at its time)."""

@@ -78,10 +78,9 @@ class MotorBank:
                 self._params, self.num_vehicles, self._speeds_p, None if factor is None else address(factor), self._thrust_p
             )
             return
-        row = 4 * self.speeds.itemsize
-        for index in vehicles:
-            offset = row * int(index)
-            self._kernel.fgw_thrusts(
-                self._params, 1, self._speeds_p.value + offset, None if factor is None else factor.ctypes.data + offset,
-                self._thrust_p.value + offset,
-            )
+        rows = list(vehicles)
+        fresh = np.empty_like(self.thrust)  # every vehicle's, each computed on its own row: the kept rows are discarded
+        self._kernel.fgw_thrusts(
+            self._params, self.num_vehicles, self._speeds_p, None if factor is None else address(factor), address(fresh)
+        )
+        self.thrust[rows] = fresh[rows]

@@ -241,10 +241,8 @@ class TickLoop:
         self._hooks += [context, estimates]
         self._loop.set_estimator(function, context_address, _address(estimates))
 
-    def set_observer(self, function: int, context: object, context_address: int | tuple[int, ...]) -> None:
-        """Call ``function(context, packed_rows)`` after each tick (``context`` is kept alive). With several vehicle
-        groups ``context_address`` may be a tuple of one context per group: each is then called on its group's
-        rows, (g, 24), as if its group flew alone (a vehicle it refuses is numbered in the world)."""
+    def set_observer(self, function: int, context: object, context_address: int) -> None:
+        """Call ``function(context, packed_rows)`` after each tick (``context`` is kept alive)."""
         self._hooks.append(context)
         self._loop.set_observer(function, context_address)
 

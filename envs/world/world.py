@@ -409,7 +409,7 @@ class World:
     def attach(
         self,
         controller: tuple[int, object, int, np.ndarray] | None,
-        observer: tuple[int, object, int | tuple[int, ...]] | None,
+        observer: tuple[int, object, int] | None,
         trace: tuple[np.ndarray, np.ndarray | None, np.ndarray | None] | None = None,
         estimator: tuple[int, object, int, np.ndarray] | None = None,
     ) -> None:
@@ -417,8 +417,7 @@ class World:
         each tick on the packed states (or on the estimate rows) and writes the (N, 4) rotor speed ``commands`` the
         tick flies; ``estimator = (function, context, context address, estimates)`` runs before the controller and
         writes the (N, 24) estimate rows it reads; ``observer = (function, context, context address)`` runs after
-        each tick on the packed states (with several vehicle groups, a tuple of one context address per group runs
-        it group by group on each group's rows) (C functions, see :mod:`~formation_gym.envs.world.tick_loop`);
+        each tick on the packed states (C functions, see :mod:`~formation_gym.envs.world.tick_loop`);
         ``trace = (rows, tally, tallies)`` records each tick of a run
         (:meth:`TickLoop.set_trace <formation_gym.envs.world.tick_loop.TickLoop.set_trace>`). None leaves a hook as
         it is.

@@ -29,34 +29,62 @@ static double log_argument(double x, double mu, double lambda) {
     return lambda * lambda * flow_sq;
 }
 
-int fge_inflow_start(int count, int has_mu, double *work) {
-    double *x = work + FGE_X * count, *mu = work + FGE_MU * count, *lambda = work + FGE_LAMBDA * count;
-    double *floor = work + FGE_FLOOR * count, *arg = work + FGE_ARG * count;
-    int edgewise = 0, nan_seen = 0;
-    for (int k = 0; k < count; ++k) {
-        double half_x = 0.5 * x[k];
-        lambda[k] = sqrt(half_x * half_x + 1.0) - half_x; /* axial root, lambda (x + lambda) = 1 */
-        if (has_mu) {
-            nan_seen |= isnan(mu[k]);
-            edgewise |= mu[k] > EDGEWISE_THRESHOLD;
-        }
-    }
-    if (!edgewise || nan_seen) {
-        return 0;
-    }
-    for (int k = 0; k < count; ++k) {
+/* The closed root of the axial momentum equation lambda (x + lambda) = 1. */
+static double axial_root(double x) {
+    double half_x = 0.5 * x;
+    return sqrt(half_x * half_x + 1.0) - half_x;
+}
+
+/* What the rotors' MU say so far about the Glauert iteration: it runs when one is edgewise and none is NaN. */
+typedef struct {
+    int edgewise, nan_seen;
+} edgewise_flags;
+
+static void note_mu(double mu, edgewise_flags *flags) {
+    flags->nan_seen |= isnan(mu);
+    flags->edgewise |= mu > EDGEWISE_THRESHOLD;
+}
+
+static int runs_glauert(edgewise_flags flags) {
+    return flags.edgewise && !flags.nan_seen;
+}
+
+/* Before the Glauert iteration of rotors first .. last - 1 (of work rows of count rotors): LAMBDA clipped to its
+ * upper bound and FLOOR, and the first ARG. */
+static void glauert_start(int count, int first, int last, double *work) {
+    const double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
+    double *restrict lambda = work + FGE_LAMBDA * count, *restrict floor = work + FGE_FLOOR * count;
+    double *restrict arg = work + FGE_ARG * count;
+    for (int k = first; k < last; ++k) {
         lambda[k] = np_min(lambda[k], 1.0 / np_max(mu[k], EDGEWISE_THRESHOLD));
         floor[k] = np_max(-x[k], LAMBDA_FLOOR);
         lambda[k] = np_max(lambda[k], floor[k]);
         arg[k] = log_argument(x[k], mu[k], lambda[k]);
     }
+}
+
+int fge_inflow_start(int count, int has_mu, double *work) {
+    const double *x = work + FGE_X * count, *mu = work + FGE_MU * count;
+    double *lambda = work + FGE_LAMBDA * count;
+    edgewise_flags flags = {0, 0};
+    for (int k = 0; k < count; ++k) {
+        lambda[k] = axial_root(x[k]);
+        if (has_mu) {
+            note_mu(mu[k], &flags);
+        }
+    }
+    if (!runs_glauert(flags)) {
+        return 0;
+    }
+    glauert_start(count, 0, count, work);
     return 1;
 }
 
-void fge_inflow_newton(int count, double *work) {
+/* One Newton step (fge_inflow_newton) on rotors first .. last - 1. */
+static void newton_step(int count, int first, int last, double *work) {
     const double *x = work + FGE_X * count, *mu = work + FGE_MU * count, *floor = work + FGE_FLOOR * count;
     double *lambda = work + FGE_LAMBDA * count, *arg = work + FGE_ARG * count;
-    for (int k = 0; k < count; ++k) {
+    for (int k = first; k < last; ++k) {
         double through = x[k] + lambda[k];
         double flow_sq = through * through + mu[k] * mu[k];
         double half_slope = through / flow_sq + 1.0 / lambda[k]; /* F' / 2 */
@@ -65,16 +93,24 @@ void fge_inflow_newton(int count, double *work) {
     }
 }
 
-void fge_inflow_solve(int count, int has_mu, double *work) {
-    if (!fge_inflow_start(count, has_mu, work)) {
-        return;
-    }
+void fge_inflow_newton(int count, double *work) {
+    newton_step(count, 0, count, work);
+}
+
+/* The Newton steps of the Glauert iteration of rotors first .. last - 1, after glauert_start. */
+static void glauert_steps(int count, int first, int last, double *work) {
     double *arg = work + FGE_ARG * count;
     for (int step = 0; step < GLAUERT_NEWTON_STEPS; ++step) {
-        for (int k = 0; k < count; ++k) {
+        for (int k = first; k < last; ++k) {
             arg[k] = log(arg[k]);
         }
-        fge_inflow_newton(count, work);
+        newton_step(count, first, last, work);
+    }
+}
+
+void fge_inflow_solve(int count, int has_mu, double *work) {
+    if (fge_inflow_start(count, has_mu, work)) {
+        glauert_steps(count, 0, count, work);
     }
 }
 
@@ -89,39 +125,61 @@ void fge_inflow_ratio(int count, const double *work, double *ratio) {
     }
 }
 
-/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL and the parasite power per rotor into
- * PARASITE from the rotor thrusts and the body airspeed (n x 3); then the inflow (LAMBDA). */
-static void rotor_flow(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
-                       const double *airspeed, ptrdiff_t air_stride, double *work) {
-    int count = 4 * n;
+/* Each of the n vehicles' in-plane airspeed (m/s; 0 without forward flight) into its first MU entry, where
+ * rotor_flow takes it: the calls to hypot come first, so that the rotor pass holds its values in registers across
+ * no call. */
+static void in_plane_airspeeds(const fge_power_params *params, int n, const double *airspeed, ptrdiff_t air_stride,
+                               double *work) {
+    double *mu = work + FGE_MU * 4 * n;
     for (int i = 0; i < n; ++i) {
         const double *air = airspeed + i * air_stride;
-        double in_plane = params->forward_flight ? hypot(air[0], air[1]) : 0.0;
+        mu[4 * i] = params->forward_flight ? hypot(air[0], air[1]) : 0.0;
+    }
+}
+
+/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL, the parasite power per rotor into PARASITE
+ * and the axial inflow into LAMBDA of vehicles first .. last - 1 (of work rows of count rotors) from the rotor
+ * thrusts, the body airspeed (rows of vehicle 0 on) and the in-plane airspeeds (in_plane_airspeeds), in one pass
+ * over the rotors; returns what their MU say of the Glauert iteration (fge_inflow_start's test). Restrict: the work
+ * rows never overlap, so their values stay in registers between the stores (no result changes). */
+static edgewise_flags rotor_flow(const fge_power_params *params, int first, int last, int count, const double *thrusts,
+                                 ptrdiff_t thrust_stride, const double *airspeed, ptrdiff_t air_stride, double *work) {
+    double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
+    double *restrict lambda = work + FGE_LAMBDA * count, *restrict ideal = work + FGE_IDEAL * count;
+    double *restrict parasite = work + FGE_PARASITE * count;
+    edgewise_flags flags = {0, 0};
+    for (int i = first; i < last; ++i) {
+        const double *air = airspeed + i * air_stride;
+        double in_plane = mu[4 * i];
         double speed = sqrt(air[0] * air[0] + air[1] * air[1] + air[2] * air[2]);
-        double parasite = params->parasite_per_rotor * (speed * speed * speed);
+        double rotor_parasite = params->parasite_per_rotor * (speed * speed * speed);
         for (int j = 0; j < 4; ++j) {
             int k = 4 * i + j;
             double thrust = np_max(thrusts[i * thrust_stride + j], 0.0);
             double v_h = sqrt(thrust * params->inv_two_rho_area);
             double inv_v_h = 1.0 / np_max(v_h, MIN_INDUCED_VELOCITY);
-            work[FGE_X * count + k] = air[2] * inv_v_h;
-            work[FGE_MU * count + k] = in_plane * inv_v_h;
-            work[FGE_IDEAL * count + k] = thrust * v_h;
-            work[FGE_PARASITE * count + k] = parasite;
+            x[k] = air[2] * inv_v_h;
+            mu[k] = in_plane * inv_v_h;
+            ideal[k] = thrust * v_h;
+            parasite[k] = rotor_parasite;
+            lambda[k] = axial_root(x[k]);
+            if (params->forward_flight) {
+                note_mu(mu[k], &flags);
+            }
         }
     }
-    fge_inflow_solve(count, params->forward_flight, work);
+    return flags;
 }
 
-void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
-                       const double *speeds, ptrdiff_t speed_stride, const double *airspeed, ptrdiff_t air_stride,
-                       double *work, double *power) {
-    rotor_flow(params, n, thrusts, thrust_stride, airspeed, air_stride, work);
+/* Each vehicle's electrical power (n, W) from the solved rotor rows (SHAFT; bldc also CURRENT and VOLTAGE into
+ * work) and the rotor speeds (n x 4, rad/s). */
+static void rotor_power(const fge_power_params *params, int n, const double *speeds, ptrdiff_t speed_stride,
+                        double *work, double *power) {
     int count = 4 * n;
-    const double *ideal = work + FGE_IDEAL * count, *parasite = work + FGE_PARASITE * count;
-    const double *mu = work + FGE_MU * count;
-    double *shaft = work + FGE_SHAFT * count, *current = work + FGE_CURRENT * count;
-    double *voltage = work + FGE_VOLTAGE * count;
+    const double *restrict ideal = work + FGE_IDEAL * count, *restrict parasite = work + FGE_PARASITE * count;
+    const double *restrict mu = work + FGE_MU * count;
+    double *restrict shaft = work + FGE_SHAFT * count, *restrict current = work + FGE_CURRENT * count;
+    double *restrict voltage = work + FGE_VOLTAGE * count;
     for (int i = 0; i < n; ++i) {
         double sum = 0.0;
         for (int j = 0; j < 4; ++j) {
@@ -143,6 +201,29 @@ void fge_vehicle_power(const fge_power_params *params, int n, const double *thru
         }
         power[i] = sum * params->inv_drive_efficiency + params->avionics_power;
     }
+}
+
+/* fge_vehicle_power of n vehicles in groups of group_size (which divides n), each group's Glauert iteration decided
+ * by its own rotors, as by a call on the group alone. */
+static void group_power(const fge_power_params *params, int n, int group_size, const double *thrusts,
+                        ptrdiff_t thrust_stride, const double *speeds, ptrdiff_t speed_stride, const double *airspeed,
+                        ptrdiff_t air_stride, double *work, double *power) {
+    int count = 4 * n;
+    in_plane_airspeeds(params, n, airspeed, air_stride, work);
+    for (int first = 0; first < n; first += group_size) {
+        int last = first + group_size;
+        if (runs_glauert(rotor_flow(params, first, last, count, thrusts, thrust_stride, airspeed, air_stride, work))) {
+            glauert_start(count, 4 * first, 4 * last, work);
+            glauert_steps(count, 4 * first, 4 * last, work);
+        }
+    }
+    rotor_power(params, n, speeds, speed_stride, work, power);
+}
+
+void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
+                       const double *speeds, ptrdiff_t speed_stride, const double *airspeed, ptrdiff_t air_stride,
+                       double *work, double *power) {
+    group_power(params, n, n, thrusts, thrust_stride, speeds, speed_stride, airspeed, air_stride, work, power);
 }
 
 /* The interval of the rising breakpoints xp[0 .. last] that holds x, for xp[0] <= x < xp[last]: the j with
@@ -213,8 +294,13 @@ int fge_meter_account(const fge_battery_params *params, int n, const double *new
 
 int fge_meter_tick(void *meter, const double *rows) {
     fge_meter *m = (fge_meter *)meter;
-    fge_vehicle_power(m->power_params, m->n, rows + m->thrust_column, m->row_stride, rows + m->speed_column,
-                      m->row_stride, rows + m->air_column, m->row_stride, m->work, m->new_power);
-    return fge_meter_account(m->battery_params, m->n, m->new_power, m->dt, m->power, m->energy_j, m->soc, m->voltage,
-                             m->current, m->depleted);
+    group_power(m->power_params, m->n, m->group_size, rows + m->thrust_column, m->row_stride, rows + m->speed_column,
+                m->row_stride, rows + m->air_column, m->row_stride, m->work, m->new_power);
+    int bad = fge_meter_account(m->battery_params, m->n, m->new_power, m->dt, m->power, m->energy_j, m->soc, m->voltage,
+                                m->current, m->depleted);
+    if (bad >= 0) { /* the groups before the refused one are accounted, as by their own meters called in turn */
+        fge_meter_account(m->battery_params, bad - bad % m->group_size, m->new_power, m->dt, m->power, m->energy_j,
+                          m->soc, m->voltage, m->current, m->depleted);
+    }
+    return bad;
 }

@@ -14,7 +14,7 @@
 #include "fg_boundary.h"
 
 /* The version of this interface (the structs below and the functions' meaning); kernel.py mirrors it. */
-#define FGE_ABI_VERSION 1u
+#define FGE_ABI_VERSION 2u
 
 /* What formation_gym/c_libraries.py checks at load (fg_boundary.h): the ABI version and the size of every
  * struct Python mirrors. */
@@ -73,7 +73,7 @@ FG_API void fge_inflow_ratio(int count, const double *work, double *ratio);
 
 /* Electrical power of each of n vehicles into power (n, W) from the rotor thrusts, rotor speeds (n x 4, N and
  * rad/s) and body airspeed (n x 3, m/s, FLU); the per-rotor rows (IDEAL, PARASITE, SHAFT; bldc also CURRENT and
- * VOLTAGE) stay in work. */
+ * VOLTAGE) stay in work, which overlaps none of the other arrays. */
 FG_API void fge_vehicle_power(const fge_power_params *params, int n, const double *thrusts,
                               ptrdiff_t thrust_stride, const double *speeds, ptrdiff_t speed_stride,
                               const double *airspeed, ptrdiff_t air_stride, double *work, double *power);
@@ -92,11 +92,14 @@ FG_API int fge_meter_account(const fge_battery_params *params, int n, const doub
                              unsigned char *depleted);
 
 /* A meter (meter.py EnergyMeter): its model and packs, the n vehicles' state arrays, and where the rotor thrusts,
- * rotor speeds and body airspeed sit in the rows of a packed vehicle state (columns, row stride in doubles). */
+ * rotor speeds and body airspeed sit in the rows of a packed vehicle state (columns, row stride in doubles). The
+ * vehicles are accounted in groups of group_size (which divides n; n: one group), each as by a meter of the group
+ * alone (the envs of a vector env): whatever the power model decides for all its rotors (the Glauert iteration
+ * runs for every rotor once one is edgewise) is decided group by group. */
 typedef struct {
     const fge_power_params *power_params;
     const fge_battery_params *battery_params;
-    int n;
+    int n, group_size;
     double dt;
     ptrdiff_t thrust_column, speed_column, air_column, row_stride;
     double *work; /* FGE_ROWS x 4 n */
@@ -104,9 +107,10 @@ typedef struct {
     unsigned char *depleted;
 } fge_meter;
 
-/* One meter tick from the packed state rows of its n vehicles: fge_vehicle_power, then fge_meter_account.
- * The world's tick loop calls it as its observer hook: fge_meter_tick(void *meter, const double *rows), with
- * `meter` an fge_meter; returns what fge_meter_account returns. */
+/* One meter tick from the packed state rows of its n vehicles: fge_vehicle_power (group by group), then
+ * fge_meter_account; when that refuses a vehicle, the groups before the vehicle's are accounted (and its group and
+ * those after it are not). The world's tick loop calls it as its observer hook: fge_meter_tick(void *meter, const
+ * double *rows), with `meter` an fge_meter; returns what fge_meter_account returns. */
 FG_API fg_observer_fn fge_meter_tick;
 
 #endif

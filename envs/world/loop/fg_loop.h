@@ -114,10 +114,9 @@ typedef struct {
     Py_ssize_t controller_stride;
     fg_observer_fn *observer;
     void *observer_context;
-    void **group_observer_contexts; /* with several vehicle groups: one context per group, each called on its rows
-                                       (NULL: the one context on every row) */
-    /* The trace of a run (Loop.set_trace): after tick k < trace_capacity, the packed rows into trace_rows + k n
-     * FG_PACKED_WIDTH and the n doubles of trace_tally into trace_tallies + k n. trace_rows NULL: no trace. */
+    /* The trace of a run (Loop.set_trace): tick k < trace_capacity packs its rows into trace_rows + k n
+     * FG_PACKED_WIDTH (the run ends by copying its last rows to packed) and, after the observer, copies the n
+     * doubles of trace_tally into trace_tallies + k n. trace_rows NULL: no trace. */
     double *trace_rows, *trace_tallies;
     const double *trace_tally;
     Py_ssize_t trace_capacity;

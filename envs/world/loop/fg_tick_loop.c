@@ -7,9 +7,9 @@
  * estimator) into rotor commands; per substep the world arithmetic of fg_world.c (motor lag, ground effect, wrench,
  * drag, wind, downwash) gives each body one force and one torque, then the bodies step, their states are read and
  * their contacts listed; per tick the states are packed and an optional observer (the energy meter's
- * fge_meter_tick) accounts the tick, and an optional trace records the tick (Loop.set_trace: the packed rows and a
- * copy of a tally, the meter's cumulative energy). The Python World (world.py) owns every buffer and keeps it
- * alive. Once the world is closed (Loop.close) every run and read refuses.
+ * fge_meter_tick) accounts the tick, and an optional trace records the tick (Loop.set_trace: the packed rows, packed
+ * there directly, and a copy of a tally, the meter's cumulative energy). The Python World (world.py) owns every
+ * buffer and keeps it alive. Once the world is closed (Loop.close) every run and read refuses.
  */
 #include "fg_loop.h"
 
@@ -91,13 +91,19 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
     return self->analytic ? rigid_contacts(self, tick, events) : bullet_contacts(self, tick, events);
 }
 
-/* Tick `tick` of the run into the trace (the packed rows, then the tally after the observer accounted it). */
-static void record_tick(Loop *self, int tick) {
-    size_t n = (size_t)self->n;
-    memcpy(self->trace_rows + (size_t)tick * n * FG_PACKED_WIDTH, self->packed, n * FG_PACKED_WIDTH * sizeof(double));
-    if (self->trace_tally != NULL) {
-        memcpy(self->trace_tallies + (size_t)tick * n, self->trace_tally, n * sizeof(double));
+/* Where tick `tick` of the run packs its rows: straight into the trace while it has room (a traced tick's rows are
+ * written once, where Python reads them, not packed and then copied), else into the packed rows. */
+static double *tick_rows(const Loop *self, int tick) {
+    if (self->trace_rows != NULL && tick < self->trace_capacity) {
+        return self->trace_rows + (size_t)tick * (size_t)self->n * FG_PACKED_WIDTH;
     }
+    return self->packed;
+}
+
+/* The tally of tick `tick` of the run into the trace, after the observer accounted the tick. */
+static void record_tally(Loop *self, int tick) {
+    size_t n = (size_t)self->n;
+    memcpy(self->trace_tallies + (size_t)tick * n, self->trace_tally, n * sizeof(double));
 }
 
 /* Least squared distance between two centres of the vehicles first .. last - 1 at the last read (inf for one
@@ -116,24 +122,8 @@ static double least_squared_separation(const Loop *self, int first, int last) {
     return least;
 }
 
-/* The observer after a tick: on every row, or group by group on each group's rows with the group's context.
- * Returns the (world) index of the vehicle it refused, or -1. */
-static int observe(Loop *self) {
-    if (self->group_observer_contexts == NULL) {
-        return self->observer(self->observer_context, self->packed);
-    }
-    for (int g = 0, groups = self->n / self->group_size; g < groups; ++g) {
-        size_t first = (size_t)g * (size_t)self->group_size;
-        int bad = self->observer(self->group_observer_contexts[g], self->packed + first * FG_PACKED_WIDTH);
-        if (bad >= 0) {
-            return (int)first + bad;
-        }
-    }
-    return -1;
-}
-
-static void pack(Loop *self) {
-    fgw_pack_states(self->n, self->raw, self->speeds, self->thrusts, self->moving_air ? self->air : NULL, self->packed);
+static void pack(Loop *self, double *packed) {
+    fgw_pack_states(self->n, self->raw, self->speeds, self->thrusts, self->moving_air ? self->air : NULL, packed);
 }
 
 /* A C-contiguous float64 buffer of exactly `count` doubles (None: no buffer, *data = NULL). */
@@ -155,6 +145,14 @@ static int get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_
     return 0;
 }
 
+/* The rows last packed (`latest`, a tick's rows in the trace or the packed rows) into the packed rows, where Python
+ * and the next run read the states. */
+static void publish_rows(Loop *self, const double *latest) {
+    if (latest != self->packed) {
+        memcpy(self->packed, latest, (size_t)self->n * FG_PACKED_WIDTH * sizeof(double));
+    }
+}
+
 static PyObject *fly(Loop *self, int ticks, const double *given, const double *noise) {
     Py_ssize_t stride = 4;
     if (connect_bodies(self)) {
@@ -172,7 +170,8 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
     if (events == NULL) {
         return NULL;
     }
-    int bad_command = -1, bad_observer = -1, tick = 0;
+    int bad_command = -1, bad_observer = -1, tick = 0, failed = 0;
+    const double *latest = self->packed; /* the states the next tick starts from */
     double least = INFINITY;
     int groups = self->separations != NULL ? self->n / self->group_size : 0;
     for (int g = 0; g < groups; ++g) {
@@ -180,34 +179,31 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
     }
     for (; tick < ticks; ++tick) {
         if (!self->analytic && bullet_switch_ground_pairs(self)) {
-            Py_DECREF(events);
-            return NULL;
+            failed = 1;
+            break;
         }
         const double *commands = given;
         if (commands == NULL) {
-            const double *rows = self->packed;
+            const double *rows = latest;
             if (self->estimator != NULL) {
-                self->estimator(self->estimator_context, self->packed, self->estimates);
+                self->estimator(self->estimator_context, latest, self->estimates);
                 rows = self->estimates;
             }
             self->controller(self->controller_context, rows);
             commands = self->controller_commands;
             stride = self->controller_stride;
         }
-        for (int s = 0; s < self->substeps; ++s) {
+        for (int s = 0; s < self->substeps && !failed && bad_command < 0; ++s) {
             const double *substep_noise = noise == NULL ? NULL : noise + 3 * ((size_t)tick * self->substeps + s);
-            if (substep(self, commands, stride, substep_noise, tick, s == self->substeps - 1, events, &bad_command)) {
-                Py_DECREF(events);
-                return NULL;
-            }
-            if (bad_command >= 0) {
-                break;
-            }
+            int last = s == self->substeps - 1;
+            failed = substep(self, commands, stride, substep_noise, tick, last, events, &bad_command);
         }
-        if (bad_command >= 0) {
+        if (failed || bad_command >= 0) {
             break;
         }
-        pack(self);
+        double *packed = tick_rows(self, tick);
+        pack(self, packed);
+        latest = packed;
         if (self->measure_separation && groups == 0) {
             double squared = least_squared_separation(self, 0, self->n);
             least = squared < least ? squared : least;
@@ -217,14 +213,19 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
             self->separations[g] = squared < self->separations[g] ? squared : self->separations[g];
         }
         if (given == NULL && self->observer != NULL) {
-            bad_observer = observe(self);
+            bad_observer = self->observer(self->observer_context, packed);
             if (bad_observer >= 0) {
                 break;
             }
         }
-        if (self->trace_rows != NULL && tick < self->trace_capacity) {
-            record_tick(self, tick);
+        if (packed != self->packed && self->trace_tally != NULL) {
+            record_tally(self, tick);
         }
+    }
+    publish_rows(self, latest);
+    if (failed) {
+        Py_DECREF(events);
+        return NULL;
     }
     if (groups > 0) {
         for (int g = 0; g < groups; ++g) {
@@ -277,7 +278,7 @@ static PyObject *Loop_read(Loop *self, PyObject *Py_UNUSED(ignored)) {
         fgw_air_velocity_grouped(self->model, self->n, self->group_size, self->raw, self->thrusts, self->wind_velocity,
                                  self->air);
     }
-    pack(self);
+    pack(self, self->packed);
     Py_RETURN_NONE;
 }
 
@@ -320,38 +321,18 @@ static PyObject *Loop_set_estimator(Loop *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
-/* set_observer(function, context): None as function removes it. With several vehicle groups, context may be a tuple
- * of one context address per group: the observer is then called group by group, on each group's rows. */
+/* set_observer(function, context): None as function removes it. */
 static PyObject *Loop_set_observer(Loop *self, PyObject *args) {
     PyObject *function, *context;
     if (!PyArg_ParseTuple(args, "OO", &function, &context)) {
         return NULL;
     }
-    void *address = loop_pointer(function), *data = NULL, **contexts = NULL;
-    if (PyTuple_Check(context)) {
-        Py_ssize_t groups = self->n / self->group_size;
-        if (PyTuple_GET_SIZE(context) != groups || groups < 2) {
-            PyErr_SetString(PyExc_ValueError, "set_observer: one context per vehicle group (several groups)");
-            return NULL;
-        }
-        contexts = PyMem_Calloc((size_t)groups, sizeof(void *));
-        if (contexts == NULL) {
-            return PyErr_NoMemory();
-        }
-        for (Py_ssize_t g = 0; g < groups; ++g) {
-            contexts[g] = loop_pointer(PyTuple_GET_ITEM(context, g));
-        }
-    } else {
-        data = loop_pointer(context);
-    }
+    void *address = loop_pointer(function), *data = loop_pointer(context);
     if (PyErr_Occurred()) {
-        PyMem_Free(contexts);
         return NULL;
     }
-    PyMem_Free(self->group_observer_contexts);
     self->observer = (fg_observer_fn *)address;
     self->observer_context = data;
-    self->group_observer_contexts = contexts;
     Py_RETURN_NONE;
 }
 
@@ -468,7 +449,6 @@ static void Loop_dealloc(Loop *self) {
     bullet_clear(self);
     PyMem_Free(self->rigid.kinds);
     PyMem_Free(self->rigid.others);
-    PyMem_Free(self->group_observer_contexts);
     PyTypeObject *type = Py_TYPE(self);
     type->tp_free((PyObject *)self);
     Py_DECREF(type);

@@ -46,7 +46,8 @@ typedef struct {
     double at[6][BLOCK];
 } block_wrench;
 
-/* d/dt of body b of a block under its body force and torque held, into column b of rate. */
+/* d/dt of body b of a block under its body force and torque held, into column b of rate (all but the position
+ * rates: block_derivative copies those). */
 static inline void derivative(const fgw_rigid_params *params, const block_rows *state, const block_wrench *wrench,
                               int b, block_rows *rate) {
     const double *inertia = params->inertia;
@@ -59,7 +60,6 @@ static inline void derivative(const fgw_rigid_params *params, const block_rows *
     unit_rotation(q, r);
     rotate(r, force, world_force);
     for (int k = 0; k < 3; ++k) {
-        rate->at[FGW_BODY_POSITION + k][b] = state->at[FGW_BODY_VELOCITY + k][b];
         rate->at[FGW_BODY_VELOCITY + k][b] = world_force[k] / params->mass;
     }
     rate->at[FGW_BODY_VELOCITY + 2][b] -= params->gravity;
@@ -77,9 +77,12 @@ static inline void derivative(const fgw_rigid_params *params, const block_rows *
     }
 }
 
-/* d/dt of the first count bodies of a block. */
+/* d/dt of the first count bodies of a block. The position rates are the velocities, copied whole rows at a time:
+ * a copy of a fixed size is a few vector moves, one of count bodies a call to memcpy (the lanes past count hold
+ * nothing that is read). */
 static inline void block_derivative(const fgw_rigid_params *params, int count, const block_rows *state,
                                     const block_wrench *wrench, block_rows *rate) {
+    memcpy(&rate->at[FGW_BODY_POSITION], &state->at[FGW_BODY_VELOCITY], 3 * sizeof rate->at[0]);
     for (int b = 0; b < count; ++b) {
         derivative(params, state, wrench, b, rate);
     }
@@ -199,8 +202,11 @@ int fgw_rigid_contacts(const fgw_rigid_params *params, int n, int group_size, co
             others[count++] = k;
         }
     }
+    if (!params->vehicle_contacts || group_size == 1) { /* no other vehicle to touch (a vector env's one per env) */
+        return count;
+    }
     int first = i - i % group_size, last = first + group_size < n ? first + group_size : n;
-    for (int j = first; j < last && params->vehicle_contacts; ++j) {
+    for (int j = first; j < last; ++j) {
         const double *q = bodies + (size_t)j * FGW_BODY_WIDTH + FGW_BODY_POSITION;
         if (j != i && hypot(p[0] - q[0], p[1] - q[1]) <= 2.0 * r && fabs(p[2] - q[2]) <= 2.0 * h) {
             kinds[count] = FGW_CONTACT_VEHICLE;

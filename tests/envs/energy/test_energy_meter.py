@@ -1,5 +1,6 @@
 """The energy meter: additivity, reset, per-vehicle info, input checks."""
 
+import ctypes
 import json
 
 import numpy as np
@@ -9,6 +10,7 @@ from formation_gym.errors import EnergyModelError, NonFiniteInputError
 from formation_gym.vehicles import load_vehicle
 from formation_gym.envs.energy import EnergyMeter, make_energy_model
 from formation_gym.envs.energy.meter import INFO_KEYS
+from formation_gym.envs.world.states import PACKED_WIDTH, STATE_FIELDS
 
 VEHICLE = load_vehicle()
 DT = 0.004
@@ -108,6 +110,52 @@ def test_energy_meter_vectorised_equals_separate_meters():
             meter.update(thrust[k, i : i + 1], speed[k, i : i + 1], air[k, i : i + 1])
     np.testing.assert_allclose(together.energy_wh, [meter.energy_wh[0] for meter in alone], rtol=1e-13)
     np.testing.assert_allclose(together.soc, [meter.soc[0] for meter in alone], rtol=1e-13)
+
+
+def packed_rows(thrust, speed, air):
+    """(N, 24) packed state rows holding only the rotor thrusts, rotor speeds and body airspeed."""
+    rows = np.zeros((len(thrust), PACKED_WIDTH))
+    rows[:, STATE_FIELDS["rotor_thrusts"]] = thrust
+    rows[:, STATE_FIELDS["rotor_speeds"]] = speed
+    rows[:, STATE_FIELDS["airspeed_body"]] = air
+    return rows
+
+
+def meter_tick(meter, kernel_meter, rows):
+    """One C tick of ``kernel_meter`` (a struct of ``meter``) on ``rows``: the index it refused, or -1."""
+    return meter._kernel.fge_meter_tick(ctypes.byref(kernel_meter), np.ascontiguousarray(rows).ctypes.data)
+
+
+def test_energy_meter_groups_are_accounted_as_meters_of_their_own():
+    # Arrange: three groups of one; vehicle 1 flies nearly axially (mu below the edgewise threshold), the others
+    # edgewise, so a fleet-wide Glauert decision would change vehicle 1's power
+    thrust, speed, air = random_ticks(3, 30)
+    air[:, 1, :2] = 3e-6
+    grouped_meter, fleet = make_meter(3), make_meter(3)
+    grouped = grouped_meter.group_kernel_meter(1)
+    alone = [make_meter() for _ in range(3)]
+    # Act
+    for k in range(30):
+        rows = packed_rows(thrust[k], speed[k], air[k])
+        assert meter_tick(grouped_meter, grouped, rows) == -1
+        meter_tick(fleet, fleet.kernel_meter, rows)
+        for i, meter in enumerate(alone):
+            meter_tick(meter, meter.kernel_meter, rows[i : i + 1])
+    # Assert: bit for bit each group's own meter, and not the fleet's
+    for values in ("energy_wh", "soc", "power_w"):
+        np.testing.assert_array_equal(getattr(grouped_meter, values), [getattr(m, values)[0] for m in alone])
+    assert grouped_meter.energy_wh[1] != fleet.energy_wh[1]
+
+
+def test_energy_meter_groups_after_a_refused_vehicle_are_not_accounted():
+    thrust, speed, air = random_ticks(4, 1)
+    meter = make_meter(4)
+    grouped = meter.group_kernel_meter(2)
+    thrust[0, 3, 1] = np.nan  # vehicle 3, in the second group
+    assert meter_tick(meter, grouped, packed_rows(thrust[0], speed[0], air[0])) == 3
+    assert np.all(meter.energy_wh[:2] > 0.0)
+    np.testing.assert_array_equal(meter.energy_wh[2:], 0.0)
+    np.testing.assert_array_equal(meter.soc[2:], 1.0)
 
 
 def test_energy_meter_rejects_bad_inputs():

@@ -48,7 +48,7 @@ def test_a_vehicle_reset_alone_flies_as_a_fresh_one_vehicle_world_and_the_others
         _hold(stack, FAR + [0.5, -0.5, 0.5])
     _fly(fleet, 100), _fly(twin, 100)
     # Act: vehicle 1 starts over elsewhere (world, estimator seeded from the generator, firmware at power-on)
-    states = fleet.reset_vehicles([1], RESET_AT[None], np.array([RESET_YAW]), np.random.default_rng(SEED))
+    states = fleet.reset_vehicles([1], RESET_AT[None], np.array([RESET_YAW]), [np.random.default_rng(SEED)])
     _hold(fleet, CLIMB_TO[None], vehicles=[1])
     alone = _stack(1, backend)
     alone.reset(RESET_AT[None], np.array([RESET_YAW]), np.random.default_rng(SEED))
@@ -115,3 +115,20 @@ def test_reset_vehicles_refuses_bad_indices_and_poses():
         with pytest.raises(ConfigError, match="yaws"):
             world.reset_vehicles([0], np.zeros((1, 3)), np.array([np.nan]))
         np.testing.assert_array_equal(world.states.packed, before)
+
+
+def test_vehicles_reset_together_draw_their_estimator_seeds_block_by_block():
+    # Arrange: vehicles 0 and 2 start over in one call, each block of one seeded from its own generator
+    together, apart = _stack(3, Backend.ANALYTIC), _stack(3, Backend.ANALYTIC)
+    for stack in (together, apart):
+        stack.reset(FAR, np.zeros(3), np.random.default_rng(1))
+    starts = FAR[[0, 2]] + [0.5, 0.0, 0.0]
+    # Act
+    together.reset_vehicles([0, 2], starts, np.array([0.1, 0.2]), [np.random.default_rng(3), np.random.default_rng(4)])
+    apart.reset_vehicles([0], starts[:1], np.array([0.1]), [np.random.default_rng(3)])
+    apart.reset_vehicles([2], starts[1:], np.array([0.2]), [np.random.default_rng(4)])
+    _hold(together, FAR + 0.3), _hold(apart, FAR + 0.3)
+    # Assert: the same flight, noise included, bit for bit; a share of generators that does not divide is refused
+    np.testing.assert_array_equal(_fly(together, 50), _fly(apart, 50))
+    with pytest.raises(ConfigError, match="rngs"):
+        together.reset_vehicles([0, 2], starts, np.zeros(2), [np.random.default_rng(3)] * 3)
