@@ -20,8 +20,8 @@ static int module_exec(PyObject *module) {
 static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, (void *)module_exec}, {0, NULL}};
 
 static struct PyModuleDef module_def = {
-    PyModuleDef_HEAD_INIT, "_env_step", "The envs' per-step arithmetic in C: actions into packets, states into observations.",
-    0, NULL, module_slots, NULL, NULL, NULL,
+    PyModuleDef_HEAD_INIT, "_env_step", "The envs' per-step arithmetic in C: actions into packets, states into observations, tracking terms.",
+    0, fg_tracking_methods, module_slots, NULL, NULL, NULL,
 };
 
 PyMODINIT_FUNC PyInit__env_step(void) {

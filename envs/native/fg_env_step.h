@@ -1,9 +1,11 @@
-/* The envs' per-step arithmetic in C, one CPython extension module (_env_step) in three parts:
+/* The envs' per-step arithmetic in C, one CPython extension module (_env_step) in four parts:
  *
  *   fg_env_actions.c       ActionWriter: normalised actions checked and written into firmware uplink packets;
  *   fg_env_observations.c  ObservationWriter and FormationWriter: packed vehicle states into float32
  *                          observation rows (single-UAV layout; formation layout with neighbour slots);
- *   fg_env_buffers.c       the buffer-protocol helpers both use.
+ *   fg_env_tracking.c      tracking_terms: each env's distance from its target, yaw error and tracking reward
+ *                          (the single-UAV task verdicts of envs/single/task.py, for a vector env's M envs);
+ *   fg_env_buffers.c       the buffer-protocol helpers they use.
  *
  * Each type's methods take NumPy arrays through the buffer protocol, so an env step crosses into C once
  * for its commands and once for its observations instead of running a few dozen NumPy calls on vectors
@@ -28,6 +30,7 @@ enum { UNINITIALISED = 0, INITIALISING = 1, READY = 2 };
 extern PyType_Spec fg_action_writer_spec;
 extern PyType_Spec fg_observation_writer_spec;
 extern PyType_Spec fg_formation_writer_spec;
+extern PyMethodDef fg_tracking_methods[]; /* fg_env_tracking.c: tracking_terms */
 
 /* A copy of exactly `count` doubles from a C-contiguous float64 buffer in fresh PyMem memory (NULL and a
  * ValueError naming `name` otherwise). */

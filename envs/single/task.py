@@ -10,9 +10,10 @@ alike tasks through their kind's :attr:`SingleTask.batch_class`, a
 :class:`TaskBatch`: one pass over (M,) arrays for the envs to which nothing
 happened, bit for bit what each task's own :meth:`~SingleTask.evaluate` and
 :meth:`~SingleTask.target` give (the formulas below take floats or arrays
-alike; the transcendental functions are always the math module's, whose bits
-NumPy's vectorised ones need not share). An env the batch cannot decide is
-judged by its own task.
+alike, and :func:`tracking_terms` computes the shared tracking terms of all M
+envs in C with the libm functions the math module calls, whose bits NumPy's
+vectorised ones need not share). An env the batch cannot decide is judged by
+its own task.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 
+from formation_gym.envs.native._env_step import tracking_terms as native_tracking_terms
 from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TickTrace
 from formation_gym.envs.world import CollisionEvent, VehicleStates
@@ -61,25 +63,13 @@ class TaskStep(NamedTuple):
     completion_tick: int | None = None
 
 
-def each(function: Callable[..., float], *columns: np.ndarray) -> np.ndarray:
-    """``function`` (a math-module function) applied to the elements of the (K,) arrays ``columns`` one by one,
-    as a (K,) float array: the bits the scalar code gets."""
-    return np.fromiter(map(function, *(column.tolist() for column in columns)), dtype=float, count=len(columns[0]))
+def tracking_reward(error_m: float, yaw_error_rad: float) -> float:
+    """exp(-||e_p||) + 0.2 exp(-|e_psi|) - 0.2: 1 on target, about -0.2 far away (per agent step)."""
+    return math.exp(-error_m) + 0.2 * math.exp(-abs(yaw_error_rad)) - 0.2
 
 
-def exp_each(values: np.ndarray) -> np.ndarray:
-    """:func:`math.exp` of each element."""
-    return each(math.exp, values)
-
-
-def tracking_reward(error_m: Real, yaw_error_rad: Real, exp: Callable[[Real], Real] = math.exp) -> Real:
-    """exp(-||e_p||) + 0.2 exp(-|e_psi|) - 0.2: 1 on target, about -0.2 far away (per agent step); of arrays with
-    ``exp=exp_each``."""
-    return exp(-error_m) + 0.2 * exp(-abs(yaw_error_rad)) - 0.2
-
-
-def heading_arguments(x: Real, y: Real, z: Real, w: Real) -> tuple[Real, Real]:
-    """The (y, x) arguments of the atan2 that is :func:`heading`, from the components of body-to-world quaternions."""
+def heading_arguments(x: float, y: float, z: float, w: float) -> tuple[float, float]:
+    """The (y, x) arguments of the atan2 that is :func:`heading`, from the components of a body-to-world quaternion."""
     return 2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)
 
 
@@ -87,11 +77,6 @@ def heading(quaternion: Sequence[float]) -> float:
     """Heading of the body x axis projected on the world xy plane, rad, from a body-to-world quaternion
     [x, y, z, w] given as Python floats (a row of ``VehicleStates.rows``)."""
     return math.atan2(*heading_arguments(*quaternion))
-
-
-def headings(quaternions: np.ndarray) -> np.ndarray:
-    """(K,) :func:`heading` of each of (K, 4) quaternion rows [x, y, z, w], rad."""
-    return each(math.atan2, *heading_arguments(*quaternions.T))
 
 
 def wrap_angle(angle: Real) -> Real:
@@ -116,6 +101,36 @@ def distance(a: Sequence[Real], b: Sequence[Real], sqrt: Callable[[Real], Real] 
 def distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(K,) :func:`distance` between the rows of two (K, 3) arrays (or one (3,) row and K rows), m."""
     return distance(a.T, b.T, np.sqrt)
+
+
+class TrackingTerms(NamedTuple):
+    """The terms of M envs' tracking verdicts (:func:`tracking_terms`), (M,) arrays over the envs.
+
+    Attributes:
+        error_m: :func:`distance` of the env's vehicle from its target, m.
+        yaw_error_rad: :func:`wrap_angle` of its target yaw less its :func:`heading`, rad.
+        reward: :func:`tracking_reward` of the two.
+    """
+
+    error_m: np.ndarray
+    yaw_error_rad: np.ndarray
+    reward: np.ndarray
+
+
+def tracking_terms(packed: np.ndarray, quiet: np.ndarray, positions: np.ndarray, yaws: np.ndarray) -> TrackingTerms:
+    """The tracking terms of the envs of ``quiet`` ((M,) bool), 0 for the others, in one C call (``envs/native``):
+    bit for bit what :func:`distance`, :func:`heading`, :func:`wrap_angle` and :func:`tracking_reward` give each env.
+
+    Args:
+        packed: (M, 24) each env's vehicle state row (as ``VehicleStates.packed``, C-contiguous float64).
+        quiet: (M,) bool, the envs to judge.
+        positions: (M, 3), or (3,) for every env, target positions, m (world ENU; float64).
+        yaws: (M,), or (1,) for every env, target yaws, rad (float64).
+    """
+    count = len(packed)
+    terms = TrackingTerms(np.empty(count), np.empty(count), np.empty(count))
+    native_tracking_terms(packed, quiet, positions, yaws, *terms)
+    return terms
 
 
 @dataclasses.dataclass

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 
@@ -11,7 +10,7 @@ import numpy as np
 from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.task import (
-    SingleTask, StepBatch, Target, TaskBatch, TaskStep, exp_each, heading, headings, tracking_reward, wrap_angle,
+    SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, heading, tracking_reward, tracking_terms, wrap_angle,
 )
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
@@ -54,33 +53,25 @@ class HoverBatch(TaskBatch):
     def __init__(self, tasks: Sequence[HoverTask]) -> None:
         super().__init__(tasks)
         first = tasks[0]
-        self._goal, self._yaw = first._goal, first.yaw
+        self._height, self._yaws = first._goal[2], np.array([first.yaw])
         self._positions = np.tile(first.goal, (len(tasks), 1))
         self._velocities = np.zeros((len(tasks), 3))
         for array in (self._positions, self._velocities):
             array.setflags(write=False)
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        steps = StepBatch.undecided(len(self.tasks))
-        envs = quiet.nonzero()[0]
-        rows = packed[envs]
-        positions = zip(rows[:, 0].tolist(), rows[:, 1].tolist(), rows[:, 2].tolist())
-        error = np.fromiter(map(math.dist, itertools.repeat(self._goal), positions), dtype=float, count=len(envs))
-        yaw_error = wrap_angle(self._yaw - headings(rows[:, 6:10]))
-        far = ~((error < HOLD_RADIUS_M) & (np.abs(yaw_error) < HOLD_YAW_RAD))  # not holding, whatever its speed
-        if not far.all():
-            envs, error, yaw_error, rows = envs[far], error[far], yaw_error[far], rows[far]
-        climbed = rows[:, 2] / self._goal[2]
-        progress = climbed.copy()  # clipped to [0, 1] as evaluate clips it (-0.0 and NaN kept)
-        progress[climbed < 0.0] = 0.0
-        progress[climbed > 1.0] = 1.0
-        steps.decide(envs, tracking_reward(error, yaw_error, exp_each), progress, error)
+        error, yaw_error, reward = tracking_terms(packed, quiet, self._positions[0], self._yaws)
+        decided = quiet & ~((error < HOLD_RADIUS_M) & (np.abs(yaw_error) < HOLD_YAW_RAD))  # not holding, whatever its speed
+        progress = np.where(decided, packed[:, 2] / self._height, 0.0)
+        progress[progress < 0.0] = 0.0  # clipped to [0, 1] as evaluate clips it (-0.0 and NaN kept)
+        progress[progress > 1.0] = 1.0
+        envs = decided.nonzero()[0]
         tasks = self.tasks
         for env, time in zip(envs.tolist(), time_s[envs].tolist()):  # what evaluate leaves in a task not holding
             task = tasks[env]
             task._entry_s = None
             task._last_time_s = time
-        return steps
+        return StepBatch(reward, np.zeros(len(tasks), dtype=bool), progress, error, decided)
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         return self._positions, self._velocities
@@ -130,7 +121,7 @@ class HoverTask(SingleTask):
 
     def _holding(self, row: list[float]) -> tuple[bool, float, float]:
         """Whether a packed state row is within the hold tolerances, with its distance (m) and yaw error (rad)."""
-        error = math.dist(self._goal, row[0:3])
+        error = distance(self._goal, row)
         yaw_error = wrap_angle(self.yaw - heading(row[6:10]))
         holding = (
             error < HOLD_RADIUS_M and abs(yaw_error) < HOLD_YAW_RAD and math.hypot(row[3], row[4], row[5]) < HOLD_SPEED_M_S

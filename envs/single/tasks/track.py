@@ -10,8 +10,7 @@ from formation_gym.envs.actions import Arena
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.references import LINE_SEGMENT_S, LINE_WAYPOINTS, REFERENCES, SPIRAL_PERIOD_S, ReferenceName
 from formation_gym.envs.single.task import (
-    SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, distances, exp_each, heading, headings,
-    tracking_reward, wrap_angle,
+    SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, heading, tracking_reward, tracking_terms, wrap_angle,
 )
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
@@ -47,17 +46,14 @@ class TrackBatch(TaskBatch):
         return np.array([points[time] for time in clipped]).reshape(len(clipped), 7)
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        steps = StepBatch.undecided(len(self.tasks))
-        envs = quiet.nonzero()[0]
-        time_s, rows = time_s[envs], packed[envs]
         reference = self._reference(time_s)
-        error = distances(reference[:, 0:3], rows[:, 0:3])
-        open_ = ~((time_s >= self._duration_s) & (error < FINAL_RADIUS_M))  # not complete, as evaluate tells
-        envs, time_s, rows, reference, error = envs[open_], time_s[open_], rows[open_], reference[open_], error[open_]
-        yaw_error = wrap_angle(reference[:, 6] - headings(rows[:, 6:10]))
+        error, _, reward = tracking_terms(
+            packed, quiet, np.ascontiguousarray(reference[:, 0:3]), np.ascontiguousarray(reference[:, 6])
+        )
+        decided = quiet & ~((time_s >= self._duration_s) & (error < FINAL_RADIUS_M))  # not complete, as evaluate tells
         progress = time_s / self._duration_s
-        steps.decide(envs, tracking_reward(error, yaw_error, exp_each), np.where(1.0 < progress, 1.0, progress), error)
-        return steps
+        progress = np.where(decided, np.where(1.0 < progress, 1.0, progress), 0.0)
+        return StepBatch(reward, np.zeros(len(quiet), dtype=bool), progress, error, decided)
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         reference = self._reference(time_s)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.single.task import (
-    StepBatch, TaskBatch, distance, distances, exp_each, heading, headings, tracking_reward, wrap_angle,
+    StepBatch, TaskBatch, distance, distances, heading, tracking_reward, tracking_terms, wrap_angle,
 )
 from formation_gym.envs.single.tasks.hover import HOLD_RADIUS_M, HoverTask
 from formation_gym.envs.single.tasks.obstacles import ObstacleFieldTask
@@ -31,19 +31,48 @@ def test_the_array_formulas_give_the_scalar_bits():
     rng = np.random.default_rng(0)
     edges = [0.0, -0.0, math.pi, -math.pi, 7.0]
     values = np.concatenate([rng.normal(0.0, 3.0, 2000), rng.normal(0.0, 1e-12, 100), edges])
-    others = rng.permutation(values)
     np.testing.assert_array_equal(_bits(wrap_angle(values)), _bits([wrap_angle(value) for value in values.tolist()]))
-    np.testing.assert_array_equal(_bits(exp_each(-np.abs(values))), _bits([math.exp(-abs(x)) for x in values.tolist()]))
-    np.testing.assert_array_equal(
-        _bits(tracking_reward(np.abs(values), others, exp_each)),
-        _bits([tracking_reward(abs(a), b) for a, b in zip(values.tolist(), others.tolist())]),
-    )
-    quaternions = rng.normal(size=(500, 4))
-    quaternions /= np.sqrt((quaternions**2).sum(axis=1))[:, None]
-    np.testing.assert_array_equal(_bits(headings(quaternions)), _bits([heading(row) for row in quaternions.tolist()]))
     a, b = rng.normal(0.0, 5.0, (500, 3)), rng.normal(0.0, 5.0, (500, 3))
     expected = [distance(p, q) for p, q in zip(a.tolist(), b.tolist())]
     np.testing.assert_array_equal(_bits(distances(a, b)), _bits(expected))
+
+
+def test_the_tracking_terms_in_c_give_the_scalar_bits():
+    rng = np.random.default_rng(2)
+    count = 3000
+    packed = np.zeros((count, PACKED_WIDTH))
+    packed[:, 0:3] = rng.normal(0.0, 3.0, (count, 3))
+    packed[:10, 0:3] = 0.0  # on the target: zero distance
+    quaternions = rng.normal(size=(count, 4))
+    quaternions[10:20] = [0.0, 0.0, 1.0, 0.0]  # heading pi: the wrap's edge
+    packed[:, 6:10] = quaternions / np.sqrt((quaternions**2).sum(axis=1))[:, None]
+    quiet = rng.uniform(size=count) < 0.8
+    targets = np.where(np.arange(count)[:, None] < 10, 0.0, rng.normal(0.0, 3.0, (count, 3)))
+    yaws = np.concatenate([np.full(20, math.pi), rng.uniform(-math.pi, math.pi, count - 20)])
+    terms = tracking_terms(packed, quiet, targets, yaws)
+    for env in range(count):
+        row = packed[env].tolist()
+        if quiet[env]:
+            error = distance(targets[env].tolist(), row)
+            yaw_error = wrap_angle(float(yaws[env]) - heading(row[6:10]))
+            expected = (error, yaw_error, tracking_reward(error, yaw_error))
+        else:
+            expected = (0.0, 0.0, 0.0)
+        got = (terms.error_m[env], terms.yaw_error_rad[env], terms.reward[env])
+        np.testing.assert_array_equal(_bits(got), _bits(expected), err_msg=f"env {env}")
+    shared = tracking_terms(packed, quiet, targets[100], yaws[100:101])  # one target for every env
+    np.testing.assert_array_equal(shared.error_m[quiet], distances(targets[100], packed[:, 0:3])[quiet])
+
+
+def test_the_tracking_terms_refuse_arrays_of_another_layout():
+    packed = np.zeros((4, PACKED_WIDTH))
+    quiet = np.ones(4, dtype=bool)
+    with pytest.raises(TypeError, match="positions"):
+        tracking_terms(packed, quiet, np.zeros((4, 2)), np.zeros(4))
+    with pytest.raises(TypeError, match="quiet"):
+        tracking_terms(packed, quiet.astype(np.int8), np.zeros(3), np.zeros(1))
+    with pytest.raises(TypeError, match="packed"):
+        tracking_terms(packed.astype(np.float32), quiet, np.zeros(3), np.zeros(1))
 
 
 def _states(rng: np.random.Generator, centres: np.ndarray, spread: float, yaw: float) -> np.ndarray:
