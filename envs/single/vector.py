@@ -158,7 +158,8 @@ class SingleUAVVectorEnv(NativeVectorEnv):
                   "soc": meter.soc, "voltage_v": meter.voltage_v, "current_a": meter.current_a, "depleted": meter.depleted}
         infos: dict[str, Any] = {key: np.array(energy[key], copy=True) for key in INFO_KEYS}
         collisions = np.empty(count, dtype=object)
-        collisions[:] = [[] for _ in range(count)]
+        for env in range(count):  # one by one: assigning a list of lists makes NumPy inspect each for a shape
+            collisions[env] = []
         outcome = np.empty(count, dtype=object)
         completion = np.empty(count, dtype=object)
         grounded = np.zeros(count, dtype=bool)
