@@ -140,31 +140,36 @@ static void in_plane_airspeeds(const fge_power_params *params, int n, const doub
 /* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL, the parasite power per rotor into PARASITE
  * and the axial inflow into LAMBDA of vehicles first .. last - 1 (of work rows of count rotors) from the rotor
  * thrusts, the body airspeed (rows of vehicle 0 on) and the in-plane airspeeds (in_plane_airspeeds), in one pass
- * over the rotors; returns what their MU say of the Glauert iteration (fge_inflow_start's test). Restrict: the work
- * rows never overlap, so their values stay in registers between the stores (no result changes). */
+ * over the rotors; returns what their MU say of the Glauert iteration (fge_inflow_start's test). The parameters
+ * and each rotor's values are held in locals, computed once and stored: the compiler cannot tell that a store to
+ * the work rows leaves the parameters, the inputs and the rows stored before unchanged, and would load them again
+ * (no result changes). */
 static edgewise_flags rotor_flow(const fge_power_params *params, int first, int last, int count, const double *thrusts,
                                  ptrdiff_t thrust_stride, const double *airspeed, ptrdiff_t air_stride, double *work) {
-    double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
-    double *restrict lambda = work + FGE_LAMBDA * count, *restrict ideal = work + FGE_IDEAL * count;
-    double *restrict parasite = work + FGE_PARASITE * count;
+    double *x = work + FGE_X * count, *mu = work + FGE_MU * count, *lambda = work + FGE_LAMBDA * count;
+    double *ideal = work + FGE_IDEAL * count, *parasite = work + FGE_PARASITE * count;
+    double inv_two_rho_area = params->inv_two_rho_area, parasite_per_rotor = params->parasite_per_rotor;
+    int forward_flight = params->forward_flight;
     edgewise_flags flags = {0, 0};
     for (int i = first; i < last; ++i) {
-        const double *air = airspeed + i * air_stride;
-        double in_plane = mu[4 * i];
-        double speed = sqrt(air[0] * air[0] + air[1] * air[1] + air[2] * air[2]);
-        double rotor_parasite = params->parasite_per_rotor * (speed * speed * speed);
+        const double *air = airspeed + i * air_stride, *thrust_row = thrusts + i * thrust_stride;
+        double air_x = air[0], air_y = air[1], air_z = air[2], in_plane = mu[4 * i];
+        double speed = sqrt(air_x * air_x + air_y * air_y + air_z * air_z);
+        double rotor_parasite = parasite_per_rotor * (speed * speed * speed);
+        double rotor_thrust[4] = {thrust_row[0], thrust_row[1], thrust_row[2], thrust_row[3]};
         for (int j = 0; j < 4; ++j) {
             int k = 4 * i + j;
-            double thrust = np_max(thrusts[i * thrust_stride + j], 0.0);
-            double v_h = sqrt(thrust * params->inv_two_rho_area);
+            double thrust = np_max(rotor_thrust[j], 0.0);
+            double v_h = sqrt(thrust * inv_two_rho_area);
             double inv_v_h = 1.0 / np_max(v_h, MIN_INDUCED_VELOCITY);
-            x[k] = air[2] * inv_v_h;
-            mu[k] = in_plane * inv_v_h;
+            double rotor_x = air_z * inv_v_h, rotor_mu = in_plane * inv_v_h;
+            x[k] = rotor_x;
+            mu[k] = rotor_mu;
             ideal[k] = thrust * v_h;
             parasite[k] = rotor_parasite;
-            lambda[k] = axial_root(x[k]);
-            if (params->forward_flight) {
-                note_mu(mu[k], &flags);
+            lambda[k] = axial_root(rotor_x);
+            if (forward_flight) {
+                note_mu(rotor_mu, &flags);
             }
         }
     }
@@ -267,15 +272,20 @@ void fge_open_circuit_voltage(const fge_battery_params *params, int n, const dou
 
 void fge_battery_draw(const fge_battery_params *params, int n, const double *power, double dt, double *soc,
                       double *voltage, double *current, unsigned char *depleted) {
-    double discharge_per_amp = dt * params->inv_charge; /* SOC per A over dt */
+    /* The parameters and each pack's values in locals, as in rotor_flow. */
+    fge_battery_params p = *params;
+    double discharge_per_amp = dt * p.inv_charge; /* SOC per A over dt */
     for (int i = 0; i < n; ++i) {
-        double emf = interpolate(params, soc[i]);
-        double root = sqrt(np_max(emf * emf - power[i] * params->four_resistance, 0.0)) + emf;
-        current[i] = power[i] * 2.0 / root;
-        voltage[i] = current[i] * params->minus_resistance + emf;
-        soc[i] = np_max(soc[i] - current[i] * discharge_per_amp, 0.0);
-        depleted[i] |= soc[i] <= params->empty_soc;
-        depleted[i] |= voltage[i] < params->cutoff_voltage;
+        double charge = soc[i], draw = power[i];
+        double emf = interpolate(&p, charge);
+        double root = sqrt(np_max(emf * emf - draw * p.four_resistance, 0.0)) + emf;
+        double amps = draw * 2.0 / root;
+        double volts = amps * p.minus_resistance + emf;
+        charge = np_max(charge - amps * discharge_per_amp, 0.0);
+        current[i] = amps;
+        voltage[i] = volts;
+        soc[i] = charge;
+        depleted[i] |= (charge <= p.empty_soc) | (volts < p.cutoff_voltage);
     }
 }
 

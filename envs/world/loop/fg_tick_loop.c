@@ -76,12 +76,11 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
     if (self->wind != NULL) {
         fgw_wind_step(self->wind, self->wind_state, noise, self->wind_velocity);
     }
-    if (self->analytic) {
-        fgw_rigid_step(self->rigid.params, self->n, self->rigid.bodies, self->force, self->torque);
-    } else if (bullet_step(self)) {
-        return -1;
-    }
-    if ((self->state_every_substep || last) && read_bodies(self)) {
+    int read = self->state_every_substep || last;
+    if (self->analytic) { /* the step writes the raw rows itself, from the bodies it holds (fgw_rigid_step) */
+        fgw_rigid_step(self->rigid.params, self->n, self->rigid.bodies, self->force, self->torque,
+                       read ? self->raw : NULL);
+    } else if (bullet_step(self) || (read && bullet_read(self))) {
         return -1;
     }
     if (self->moving_air) {

@@ -31,9 +31,11 @@ static inline void rotate(const double *r, const double *v, double *out) {
     }
 }
 
-/* The RK4 stages run on blocks of up to BLOCK bodies transposed: field k of the block's body b at [k][b], so that the
+/* The RK4 stages run on blocks of BLOCK bodies transposed: field k of the block's body b at [k][b], so that the
  * compiler can take several bodies through each operation in one vector instruction. Each body's arithmetic is the
- * same, operation for operation, as on its own row. */
+ * same, operation for operation, as on its own row. Every operation runs on all BLOCK lanes, a fixed count the
+ * compiler unrolls whole: the lanes past a short block's bodies hold a body at rest (load_block) and are never
+ * stored. */
 #define BLOCK 8
 
 /* Body rows of a block, transposed. */
@@ -45,6 +47,13 @@ typedef struct {
 typedef struct {
     double at[6][BLOCK];
 } block_wrench;
+
+/* The raw row fields that are no copy of a body row's (world angular velocity, rotation matrix: FG_RAW_ANGULAR_VELOCITY
+ * on) of a block's bodies, transposed. */
+#define FRAME_WIDTH (FG_RAW_WIDTH - FG_RAW_ANGULAR_VELOCITY)
+typedef struct {
+    double at[FRAME_WIDTH][BLOCK];
+} block_frames;
 
 /* d/dt of body b of a block under its body force and torque held, into column b of rate (all but the position
  * rates: block_derivative copies those). */
@@ -77,95 +86,146 @@ static inline void derivative(const fgw_rigid_params *params, const block_rows *
     }
 }
 
-/* d/dt of the first count bodies of a block. The position rates are the velocities, copied whole rows at a time:
- * a copy of a fixed size is a few vector moves, one of count bodies a call to memcpy (the lanes past count hold
- * nothing that is read). */
-static inline void block_derivative(const fgw_rigid_params *params, int count, const block_rows *state,
+/* d/dt of a block's bodies. The position rates are the velocities, copied whole rows at a time. */
+static inline void block_derivative(const fgw_rigid_params *params, const block_rows *state,
                                     const block_wrench *wrench, block_rows *rate) {
     memcpy(&rate->at[FGW_BODY_POSITION], &state->at[FGW_BODY_VELOCITY], 3 * sizeof rate->at[0]);
-    for (int b = 0; b < count; ++b) {
+    for (int b = 0; b < BLOCK; ++b) {
         derivative(params, state, wrench, b, rate);
     }
 }
 
-/* stage = state + step rate, on the first count bodies of a block. */
-static inline void block_stage(int count, const block_rows *state, double step, const block_rows *rate,
-                               block_rows *stage) {
+/* stage = state + step rate, on a block's bodies. */
+static inline void block_stage(const block_rows *state, double step, const block_rows *rate, block_rows *stage) {
     for (int k = 0; k < FGW_BODY_WIDTH; ++k) {
-        for (int b = 0; b < count; ++b) {
+        for (int b = 0; b < BLOCK; ++b) {
             stage->at[k][b] = state->at[k][b] + step * rate->at[k][b];
         }
     }
 }
 
-/* One RK4 step of the first count bodies of a block, in place. With AVX, four bodies per vector instruction. */
-static FG_CLONED_FOR("avx") void block_rk4(const fgw_rigid_params *params, int count, block_rows *state,
-                                           const block_wrench *wrench) {
+/* After their RK4 step, a block's quaternions renormalised and, with a ground, the floor applied: a centre below
+ * half_height put there and, if it was moving down, its velocity zeroed. */
+static inline void block_finish(const fgw_rigid_params *params, block_rows *state) {
+    double (*q)[BLOCK] = &state->at[FGW_BODY_QUATERNION];
+    for (int b = 0; b < BLOCK; ++b) {
+        double norm = sqrt(q[0][b] * q[0][b] + q[1][b] * q[1][b] + q[2][b] * q[2][b] + q[3][b] * q[3][b]);
+        for (int k = 0; k < 4; ++k) q[k][b] /= norm;
+    }
+    if (!params->ground) {
+        return;
+    }
+    double *height = state->at[FGW_BODY_POSITION + 2], (*v)[BLOCK] = &state->at[FGW_BODY_VELOCITY];
+    for (int b = 0; b < BLOCK; ++b) {
+        int below = height[b] < params->half_height, stopped = below && v[2][b] < 0.0;
+        height[b] = below ? params->half_height : height[b];
+        for (int k = 0; k < 3; ++k) v[k][b] = stopped ? 0.0 : v[k][b];
+    }
+}
+
+/* One RK4 step of a block's bodies, in place, then block_finish. With AVX, four bodies per vector instruction. */
+static FG_CLONED_FOR("avx") void block_step(const fgw_rigid_params *params, block_rows *state,
+                                            const block_wrench *wrench) {
     double dt = params->dt, half = 0.5 * dt, sixth = dt / 6.0;
     block_rows k1, k2, k3, k4, stage;
-    block_derivative(params, count, state, wrench, &k1);
-    block_stage(count, state, half, &k1, &stage);
-    block_derivative(params, count, &stage, wrench, &k2);
-    block_stage(count, state, half, &k2, &stage);
-    block_derivative(params, count, &stage, wrench, &k3);
-    block_stage(count, state, dt, &k3, &stage);
-    block_derivative(params, count, &stage, wrench, &k4);
+    block_derivative(params, state, wrench, &k1);
+    block_stage(state, half, &k1, &stage);
+    block_derivative(params, &stage, wrench, &k2);
+    block_stage(state, half, &k2, &stage);
+    block_derivative(params, &stage, wrench, &k3);
+    block_stage(state, dt, &k3, &stage);
+    block_derivative(params, &stage, wrench, &k4);
     for (int k = 0; k < FGW_BODY_WIDTH; ++k) {
-        for (int b = 0; b < count; ++b) {
+        for (int b = 0; b < BLOCK; ++b) {
             state->at[k][b] += sixth * (k1.at[k][b] + 2.0 * k2.at[k][b] + 2.0 * k3.at[k][b] + k4.at[k][b]);
         }
     }
+    block_finish(params, state);
 }
 
-/* After its RK4 step, a body row's quaternion renormalised and, with a ground, the floor applied. */
-static void finish_body(const fgw_rigid_params *params, double *state) {
-    double *q = state + FGW_BODY_QUATERNION;
-    double norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (int k = 0; k < 4; ++k) q[k] /= norm;
-    if (params->ground && state[FGW_BODY_POSITION + 2] < params->half_height) {
-        state[FGW_BODY_POSITION + 2] = params->half_height;
-        if (state[FGW_BODY_VELOCITY + 2] < 0.0) {
-            memset(state + FGW_BODY_VELOCITY, 0, 3 * sizeof(double));
-        }
+/* The rotation matrix R of a block's quaternions and their world angular velocity R w_b. With AVX, four bodies per
+ * vector instruction. */
+static FG_CLONED_FOR("avx") void block_read(const block_rows *state, block_frames *frames) {
+    for (int b = 0; b < BLOCK; ++b) {
+        double q[4], w[3], r[9], omega[3];
+        for (int k = 0; k < 4; ++k) q[k] = state->at[FGW_BODY_QUATERNION + k][b];
+        for (int k = 0; k < 3; ++k) w[k] = state->at[FGW_BODY_RATES + k][b];
+        unit_rotation(q, r);
+        rotate(r, w, omega);
+        for (int k = 0; k < 3; ++k) frames->at[k][b] = omega[k];
+        for (int k = 0; k < 9; ++k) frames->at[FG_RAW_ROTATION - FG_RAW_ANGULAR_VELOCITY + k][b] = r[k];
     }
 }
 
-/* The count bodies from bodies[first] on: one block through RK4, then each finished. */
-static void step_block(const fgw_rigid_params *params, int first, int count, double *bodies, const double *force,
-                       const double *torque) {
-    block_rows state;
-    block_wrench wrench;
+/* The count bodies from bodies[first] on into a block; its lanes past count hold a body at rest, unrotated. */
+static void load_block(const double *bodies, int first, int count, block_rows *state) {
     for (int b = 0; b < count; ++b) {
         const double *row = bodies + (size_t)(first + b) * FGW_BODY_WIDTH;
-        for (int k = 0; k < FGW_BODY_WIDTH; ++k) state.at[k][b] = row[k];
+        for (int k = 0; k < FGW_BODY_WIDTH; ++k) state->at[k][b] = row[k];
+    }
+    for (int b = count; b < BLOCK; ++b) {
+        for (int k = 0; k < FGW_BODY_WIDTH; ++k) state->at[k][b] = 0.0;
+        state->at[FGW_BODY_QUATERNION + 3][b] = 1.0;
+    }
+}
+
+#if FG_RAW_POSITION != FGW_BODY_POSITION || FG_RAW_VELOCITY != FGW_BODY_VELOCITY || \
+    FG_RAW_QUATERNION != FGW_BODY_QUATERNION || FG_RAW_ANGULAR_VELOCITY != FGW_BODY_RATES
+#error "a raw row starts as a body row: position, velocity, quaternion (store_raw copies them whole)"
+#endif
+
+/* The raw rows of the count bodies from bodies[first] on: the body rows' head (position, velocity, quaternion: the
+ * raw rows' layout) and the block's frames. */
+static void store_raw(const double *bodies, int first, int count, const block_frames *frames, double *raw) {
+    for (int b = 0; b < count; ++b) {
+        double *row = raw + (size_t)(first + b) * FG_RAW_WIDTH;
+        memcpy(row, bodies + (size_t)(first + b) * FGW_BODY_WIDTH, FG_RAW_ANGULAR_VELOCITY * sizeof(double));
+        for (int k = 0; k < FRAME_WIDTH; ++k) row[FG_RAW_ANGULAR_VELOCITY + k] = frames->at[k][b];
+    }
+}
+
+/* The count bodies from bodies[first] on: one block stepped, its rows stored and, with raw, their raw rows. */
+static void step_block(const fgw_rigid_params *params, int first, int count, double *bodies, const double *force,
+                       const double *torque, double *raw) {
+    block_rows state;
+    block_wrench wrench;
+    block_frames frames;
+    load_block(bodies, first, count, &state);
+    for (int b = 0; b < count; ++b) {
         for (int k = 0; k < 3; ++k) {
             wrench.at[k][b] = force[3 * (first + b) + k];
             wrench.at[3 + k][b] = torque[3 * (first + b) + k];
         }
     }
-    block_rk4(params, count, &state, &wrench);
+    for (int b = count; b < BLOCK; ++b) { /* the bodies at rest of a short block's lanes past count */
+        for (int k = 0; k < 6; ++k) wrench.at[k][b] = 0.0;
+    }
+    block_step(params, &state, &wrench);
     for (int b = 0; b < count; ++b) {
         double *row = bodies + (size_t)(first + b) * FGW_BODY_WIDTH;
         for (int k = 0; k < FGW_BODY_WIDTH; ++k) row[k] = state.at[k][b];
-        finish_body(params, row);
+    }
+    if (raw != NULL) {
+        block_read(&state, &frames);
+        store_raw(bodies, first, count, &frames, raw);
     }
 }
 
-void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque) {
+void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque,
+                    double *raw) {
     for (int first = 0; first < n; first += BLOCK) {
-        step_block(params, first, n - first < BLOCK ? n - first : BLOCK, bodies, force, torque);
+        step_block(params, first, n - first < BLOCK ? n - first : BLOCK, bodies, force, torque, raw);
     }
 }
 
 void fgw_rigid_read(int n, const double *bodies, double *raw) {
-    for (int i = 0; i < n; ++i) {
-        const double *state = bodies + (size_t)i * FGW_BODY_WIDTH;
-        double *row = raw + (size_t)i * FG_RAW_WIDTH;
-        memcpy(row + FG_RAW_POSITION, state + FGW_BODY_POSITION, 3 * sizeof(double));
-        memcpy(row + FG_RAW_VELOCITY, state + FGW_BODY_VELOCITY, 3 * sizeof(double));
-        memcpy(row + FG_RAW_QUATERNION, state + FGW_BODY_QUATERNION, 4 * sizeof(double));
-        unit_rotation(state + FGW_BODY_QUATERNION, row + FG_RAW_ROTATION);
-        rotate(row + FG_RAW_ROTATION, state + FGW_BODY_RATES, row + FG_RAW_ANGULAR_VELOCITY);
+    for (int first = 0; first < n; first += BLOCK) {
+        int count = n - first < BLOCK ? n - first : BLOCK;
+        block_rows state;
+        block_frames frames;
+        load_block(bodies, first, count, &state);
+        block_read(&state, &frames);
+        store_raw(bodies, first, count, &frames, raw);
     }
 }
 

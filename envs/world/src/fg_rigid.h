@@ -53,8 +53,10 @@ FG_API size_t fgw_obstacle_size(void);
 
 /* One RK4 substep of every body under the body force (n x 3, N) and torque (n x 3, N m), then the quaternion
  * renormalised and, with a ground, the floor: a centre below half_height is put at half_height and, if it was
- * moving down, its velocity is zeroed (rates and attitude are untouched). */
-void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque);
+ * moving down, its velocity is zeroed (rates and attitude are untouched). With raw (else NULL), the stepped bodies'
+ * raw rows, as fgw_rigid_read writes them, while the step holds the bodies. */
+void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque,
+                    double *raw);
 
 /* The raw backend rows (n x FG_RAW_WIDTH) of the bodies: position, velocity, quaternion, world angular velocity
  * R w_b, rotation matrix R (the unit-quaternion formula). */
