@@ -29,9 +29,10 @@ void fg_detect_reset(fg_detector *detector, const fg_params *params)
 int fg_detect_landed(fg_detector *detector, const fg_params *params, const fg_vehicle_state *state, int armed,
                      double thrust)
 {
-    const int still = fg_norm3(state->velocity) < params->landed_speed;
     const int idle = !armed || thrust < params->landed_thrust_ratio * params->mass * params->gravity;
-    detector->landed = persisted(&detector->landed_ticks, still && idle, params->landed_time, params->dt);
+    /* Idle first: a flying vehicle is not idle, and then its speed (a square root) is not needed. */
+    const int idle_and_still = idle && fg_norm3(state->velocity) < params->landed_speed;
+    detector->landed = persisted(&detector->landed_ticks, idle_and_still, params->landed_time, params->dt);
     return detector->landed;
 }
 

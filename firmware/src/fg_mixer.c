@@ -125,7 +125,9 @@ int fg_mixer_mix(const fg_mixer *mixer, const fg_params *params, double thrust, 
             yaw_scale = fg_fmin(yaw_scale, (t_min - base[i]) / yaw[i]);
         }
     }
-    yaw_scale = fg_clamp(yaw_scale, 0.0, 1.0);
+    /* fg_clamp(yaw_scale, 0.0, 1.0) without its upper bound: yaw_scale starts at 1 and fg_fmin only lowers it
+     * (never to NaN: fmin returns its non-NaN argument), so it is at most 1 and min(max(s, 0), 1) = max(s, 0). */
+    yaw_scale = fg_fmax(yaw_scale, 0.0);
     saturated |= yaw_scale < 1.0;
 
     for (i = 0; i < 4; ++i) {

@@ -47,8 +47,8 @@ static void advance_motors(const fgw_rotor_params *params, const double *command
     fgw_thrusts(params, 1, speeds, factor, thrusts);
 }
 
-/* out = R^T v for the row-major body -> world matrix R. Its callers are FG_CLONED_FOR("fma") (fg_boundary.h): on
- * a CPU with FMA each fma() is one instruction. */
+/* out = R^T v for the row-major body -> world matrix R. It is inlined into FG_CLONED_FOR("fma") functions
+ * (fg_boundary.h): on a CPU with FMA each fma() is one instruction. */
 static inline void to_body(const double *r, const double *v, double *out) {
     for (int j = 0; j < 3; ++j) {
         out[j] = fma(v[2], r[6 + j], fma(v[1], r[3 + j], fma(v[0], r[j], 0.0)));
@@ -79,25 +79,31 @@ void fgw_wind_step(const fgw_wind *wind, double *state, const double *noise, dou
     fgw_wind_output(wind, state, velocity);
 }
 
-void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor) {
+/* The ground-effect factors (4) of the vehicle whose raw row is `row` (fgw_ground_factor). Static inline, so that
+ * both clones of substep_forces inline it. */
+static inline void ground_factor_row(const fgw_model *model, const double *row, double *factor) {
     double floor = GROUND_EFFECT_MIN_HEIGHT_RADII * model->rotor_radius;
+    const double *third_row = row + FG_RAW_ROTATION + 6; /* R[2][:] */
+    for (int j = 0; j < 4; ++j) {
+        const double *hub = model->rotor_offsets + 3 * j;
+        double height =
+            row[FG_RAW_POSITION + 2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
+        height = height > floor ? height : floor;
+        double ratio = model->rotor_radius / (4.0 * height);
+        factor[j] = 1.0 / (1.0 - ratio * ratio);
+    }
+}
+
+void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor) {
     for (int i = 0; i < n; ++i) {
-        const double *row = raw + FG_RAW_WIDTH * i, *third_row = row + FG_RAW_ROTATION + 6; /* R[2][:] */
-        for (int j = 0; j < 4; ++j) {
-            const double *hub = model->rotor_offsets + 3 * j;
-            double height =
-                row[FG_RAW_POSITION + 2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
-            height = height > floor ? height : floor;
-            double ratio = model->rotor_radius / (4.0 * height);
-            factor[4 * i + j] = 1.0 / (1.0 - ratio * ratio);
-        }
+        ground_factor_row(model, raw + FG_RAW_WIDTH * i, factor + 4 * i);
     }
 }
 
 /* The drag on the airspeed R^T (v - air) subtracted from the body force f (3, N) of the vehicle whose raw row is
  * `row`, with its rotor speeds w (4, rad/s) and local air velocity air (3, world; NULL for still air). */
-static FG_CLONED_FOR("fma") void subtract_drag(const fgw_model *model, const double *row, const double *air,
-                                               const double *w, double *f) {
+static inline void subtract_drag(const fgw_model *model, const double *row, const double *air, const double *w,
+                                 double *f) {
     double relative[3], airspeed[3];
     for (int k = 0; k < 3; ++k) {
         relative[k] = row[FG_RAW_VELOCITY + k] - (air != NULL ? air[k] : 0.0);
@@ -115,17 +121,17 @@ static FG_CLONED_FOR("fma") void subtract_drag(const fgw_model *model, const dou
     }
 }
 
-int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
-                       const double *air, double *speeds, double *thrusts, double *force, double *torque) {
-    int bad = first_non_finite(n, commands, row_stride);
-    if (bad >= 0) {
-        return bad;
-    }
+/* fgw_substep_forces for finite commands. Cloned as a whole, loop and all: the clone for the CPU is picked once per
+ * call rather than once per vehicle, and the per-vehicle helpers (static inline, so that both clones inline them)
+ * are compiled into each clone. Static: an exported clone would export its resolver too. */
+static FG_CLONED_FOR("fma") void substep_forces(const fgw_model *model, int n, const double *raw,
+                                                const double *commands, ptrdiff_t row_stride, const double *air,
+                                                double *speeds, double *thrusts, double *force, double *torque) {
     const double *m = model->thrust_to_wrench;
     for (int i = 0; i < n; ++i) {
         double factor[4];
         if (model->ground_effect) {
-            fgw_ground_factor(model, 1, raw + FG_RAW_WIDTH * i, factor);
+            ground_factor_row(model, raw + FG_RAW_WIDTH * i, factor);
         }
         advance_motors(&model->rotors, commands + i * row_stride, model->ground_effect ? factor : NULL, speeds + 4 * i,
                        thrusts + 4 * i);
@@ -143,6 +149,15 @@ int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const d
             subtract_drag(model, raw + FG_RAW_WIDTH * i, air != NULL ? air + 3 * i : NULL, speeds + 4 * i, f);
         }
     }
+}
+
+int fgw_substep_forces(const fgw_model *model, int n, const double *raw, const double *commands, ptrdiff_t row_stride,
+                       const double *air, double *speeds, double *thrusts, double *force, double *torque) {
+    int bad = first_non_finite(n, commands, row_stride);
+    if (bad >= 0) {
+        return bad;
+    }
+    substep_forces(model, n, raw, commands, row_stride, air, speeds, thrusts, force, torque);
     return -1;
 }
 
@@ -205,8 +220,8 @@ void fgw_rotation(const double *q, double *r) {
 
 /* One packed row `out` (fgw_pack_states) from a raw row, the vehicle's rotor speeds and thrusts (4 each) and its
  * local air velocity (3, world; NULL for still air). */
-static FG_CLONED_FOR("fma") void pack_row(const double *row, const double *speeds, const double *thrusts,
-                                          const double *air, double *out) {
+static inline void pack_row(const double *row, const double *speeds, const double *thrusts, const double *air,
+                            double *out) {
     const double *rotation = row + FG_RAW_ROTATION;
     memcpy(out, row, FG_ROWS_SHARED_HEAD * sizeof(double)); /* position, velocity, quaternion */
     to_body(rotation, row + FG_RAW_ANGULAR_VELOCITY, out + FG_PACKED_BODY_RATES);
@@ -222,10 +237,16 @@ static FG_CLONED_FOR("fma") void pack_row(const double *row, const double *speed
     }
 }
 
-void fgw_pack_states(int n, const double *raw, const double *speeds, const double *thrusts, const double *air,
-                     double *packed) {
+/* fgw_pack_states, cloned as a whole for the reasons substep_forces is. */
+static FG_CLONED_FOR("fma") void pack_rows(int n, const double *raw, const double *speeds, const double *thrusts,
+                                           const double *air, double *packed) {
     for (int i = 0; i < n; ++i) {
         pack_row(raw + FG_RAW_WIDTH * i, speeds + 4 * i, thrusts + 4 * i, air != NULL ? air + 3 * i : NULL,
                  packed + FG_PACKED_WIDTH * i);
     }
+}
+
+void fgw_pack_states(int n, const double *raw, const double *speeds, const double *thrusts, const double *air,
+                     double *packed) {
+    pack_rows(n, raw, speeds, thrusts, air, packed);
 }
