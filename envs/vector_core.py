@@ -27,6 +27,7 @@ from formation_gym.envs.core import (
     TIME_LIMIT_SLACK_S, CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, events_by_vehicle,
     horizon_steps, vehicle_outcomes,
 )
+from formation_gym.envs.native._env_step import vehicle_flags
 from formation_gym.envs.outcome import CRASHED_BIT, Outcome
 from formation_gym.envs.task import Task, Verdict
 from formation_gym.envs.tick_trace import TraceWindow
@@ -185,11 +186,8 @@ class VectorCore(CoreSetup):
         status_words = stack.status
         depleted = stack.meter.depleted
         packed = stack.states.packed
-        positions = packed[:, 0:3]
-        inside = (positions >= self._low) & (positions <= self._high)
-        flagged = ~(inside[:, 0] & inside[:, 1] & inside[:, 2]) | ((status_words & CRASHED_BIT) != 0) | depleted
-        if per_env > 1:
-            flagged = flagged.reshape(count, per_env).any(axis=1)
+        flagged = np.empty(count, dtype=bool)  # an env with a vehicle outcome to report (any_flagged's rule, in C)
+        vehicle_flags(packed, self._low, self._high, status_words, depleted, CRASHED_BIT, flagged)
         by_env: dict[int, list[CollisionEvent]] = {}
         for event in collisions:
             by_env.setdefault(event.vehicle // per_env, []).append(event)

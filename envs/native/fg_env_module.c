@@ -17,11 +17,21 @@ static int module_exec(PyObject *module) {
            || add_type(module, &fg_formation_writer_spec, "FormationWriter");
 }
 
+static PyMethodDef module_methods[] = {
+    {"tracking_terms", (PyCFunction)(void (*)(void))fg_tracking_terms, METH_FASTCALL,
+     "tracking_terms(packed, quiet, positions, yaws, error, yaw_error, reward): each quiet env's distance from its "
+     "target (m), yaw error (rad) and tracking reward; 0 for the others."},
+    {"vehicle_flags", (PyCFunction)(void (*)(void))fg_vehicle_flags, METH_FASTCALL,
+     "vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged): each env flagged when one of its "
+     "vehicles crashed, ran its battery empty or left its arena box."},
+    {NULL, NULL, 0, NULL},
+};
+
 static PyModuleDef_Slot module_slots[] = {{Py_mod_exec, (void *)module_exec}, {0, NULL}};
 
 static struct PyModuleDef module_def = {
-    PyModuleDef_HEAD_INIT, "_env_step", "The envs' per-step arithmetic in C: actions into packets, states into observations, tracking terms.",
-    0, fg_tracking_methods, module_slots, NULL, NULL, NULL,
+    PyModuleDef_HEAD_INIT, "_env_step", "The envs' per-step arithmetic in C: actions into packets, states into observations, task and outcome arithmetic.",
+    0, module_methods, module_slots, NULL, NULL, NULL,
 };
 
 PyMODINIT_FUNC PyInit__env_step(void) {

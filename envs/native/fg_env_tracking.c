@@ -51,7 +51,7 @@ static int take_doubles_out(PyObject *object, Py_ssize_t count, const char *name
  * (1,) float64 target yaws, rad. Writes into the (M,) float64 arrays, for each quiet env, the distance from its
  * target (m), its yaw error wrapped to (-pi, pi] (rad) and exp(-distance) + 0.2 exp(-|yaw error|) - 0.2; for
  * every other env 0. */
-static PyObject *tracking_terms(PyObject *Py_UNUSED(module), PyObject *const *args, Py_ssize_t nargs) {
+PyObject *fg_tracking_terms(PyObject *Py_UNUSED(module), PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 7) {
         PyErr_SetString(PyExc_TypeError, "tracking_terms(packed, quiet, positions, yaws, error, yaw_error, reward)");
         return NULL;
@@ -104,10 +104,3 @@ done:
     if (failed) return NULL;
     Py_RETURN_NONE;
 }
-
-PyMethodDef fg_tracking_methods[] = {
-    {"tracking_terms", (PyCFunction)(void (*)(void))tracking_terms, METH_FASTCALL,
-     "tracking_terms(packed, quiet, positions, yaws, error, yaw_error, reward): each quiet env's distance from its "
-     "target (m), yaw error (rad) and tracking reward; 0 for the others."},
-    {NULL, NULL, 0, NULL},
-};

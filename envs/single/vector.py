@@ -154,9 +154,11 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         ``tracking``: each env's tracking error, m."""
         core, count = self.core, self.num_envs
         meter = core.stack.meter
-        energy = {"power_w": meter.power_w, "mean_power_w": meter.mean_power_w, "energy_wh": meter.energy_wh,
-                  "soc": meter.soc, "voltage_v": meter.voltage_v, "current_a": meter.current_a, "depleted": meter.depleted}
-        infos: dict[str, Any] = {key: np.array(energy[key], copy=True) for key in INFO_KEYS}
+        # The meter's own arrays copied (it updates them in place); mean power and energy are computed afresh.
+        infos: dict[str, Any] = dict(zip(INFO_KEYS, (
+            meter.power_w.copy(), meter.mean_power_w, meter.energy_wh, meter.soc.copy(), meter.voltage_v.copy(),
+            meter.current_a.copy(), meter.depleted.copy(),
+        )))
         collisions = np.empty(count, dtype=object)
         for env in range(count):  # one by one: assigning a list of lists makes NumPy inspect each for a shape
             collisions[env] = []

@@ -1,0 +1,88 @@
+/* vehicle_flags: which envs of a vector env have a vehicle with an outcome to report after a step.
+ *
+ * The rule of envs/core.py any_flagged, for every vehicle of every env in one pass: a vehicle is flagged when its
+ * firmware status word has the crashed bit, its battery is depleted, or its position is outside its arena box
+ * (a NaN coordinate is outside: no comparison with it holds). An env is flagged when one of its vehicles is. */
+#include "fg_env_step.h"
+
+#include <stdint.h>
+#include <string.h>
+
+/* A one-dimensional buffer of `count` items of `itemsize` bytes in the struct format `format` (a byte-order
+ * prefix allowed), strided; -1 and a TypeError naming it otherwise. */
+static int take_items(PyObject *object, Py_ssize_t count, Py_ssize_t itemsize, const char *format, const char *name,
+                      Py_buffer *view) {
+    if (PyObject_GetBuffer(object, view, PyBUF_STRIDES | PyBUF_FORMAT)) return -1;
+    const char *code = view->format == NULL ? "" : view->format;
+    if (code[0] == '<' || code[0] == '=' || code[0] == '@') ++code;
+    if (view->ndim != 1 || view->shape[0] != count || view->itemsize != itemsize || strcmp(code, format) != 0) {
+        PyErr_Format(PyExc_TypeError, "%s must be a one-dimensional array of %zd '%s' items", name, count, format);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+/* vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged) -> None
+ *
+ * packed: (N, >= 3) C-contiguous float64 vehicle state rows (positions first, world ENU m); low, high: (N, 3)
+ * float64 each vehicle's arena box, m; status: (N,) uint32 firmware status words (strided: a field of the
+ * controller's outputs); depleted: (N,) bool; crashed_bit: the status bit of a crash; flagged: (M,) bool, written,
+ * M dividing N (env e owns vehicles e N/M .. (e + 1) N/M - 1). */
+PyObject *fg_vehicle_flags(PyObject *Py_UNUSED(module), PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 7) {
+        PyErr_SetString(PyExc_TypeError, "vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged)");
+        return NULL;
+    }
+    Py_buffer views[6];
+    int held = 0, failed = 1;
+    Py_ssize_t rows = 0, width = 0, envs = 0;
+    unsigned long crashed_bit = PyLong_AsUnsignedLong(args[5]);
+    if (PyErr_Occurred()) return NULL;
+    if (PyObject_GetBuffer(args[0], &views[0], PyBUF_ND | PyBUF_FORMAT)) return NULL;
+    held = 1;
+    if (views[0].ndim != 2 || views[0].shape[1] < 3 || !fg_is_float64(&views[0])) {
+        PyErr_SetString(PyExc_TypeError, "packed must be (N, >= 3) C-contiguous float64 state rows");
+        goto done;
+    }
+    rows = views[0].shape[0];
+    width = views[0].shape[1];
+    if (fg_get_doubles(args[1], 3 * rows, "low", &views[1])) goto done;
+    held = 2;
+    if (fg_get_doubles(args[2], 3 * rows, "high", &views[2])) goto done;
+    held = 3;
+    if (take_items(args[3], rows, 4, "I", "status", &views[3])) goto done;
+    held = 4;
+    if (take_items(args[4], rows, 1, "?", "depleted", &views[4])) goto done;
+    held = 5;
+    if (PyObject_GetBuffer(args[6], &views[5], PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE)) goto done;
+    held = 6;
+    envs = views[5].len;
+    if (views[5].itemsize != 1 || views[5].format == NULL || strcmp(views[5].format, "?") != 0 || envs < 1 ||
+        rows % envs != 0) {
+        PyErr_Format(PyExc_TypeError, "flagged must be a writable C-contiguous bool array whose size divides %zd", rows);
+        goto done;
+    }
+    const double *state = views[0].buf, *low = views[1].buf, *high = views[2].buf;
+    const char *status = views[3].buf, *depleted = views[4].buf;
+    unsigned char *flagged = views[5].buf;
+    Py_ssize_t per_env = rows / envs;
+    memset(flagged, 0, (size_t)envs);
+    for (Py_ssize_t i = 0; i < rows; ++i) {
+        const double *position = state + i * width, *lower = low + 3 * i, *upper = high + 3 * i;
+        uint32_t word;
+        memcpy(&word, status + i * views[3].strides[0], sizeof word); /* a field of a record: maybe unaligned */
+        int inside = 1;
+        for (int k = 0; k < 3; ++k) {
+            inside &= position[k] >= lower[k] && position[k] <= upper[k];
+        }
+        if (!inside || (word & crashed_bit) != 0 || depleted[i * views[4].strides[0]]) {
+            flagged[i / per_env] = 1;
+        }
+    }
+    failed = 0;
+done:
+    for (int k = 0; k < held; ++k) PyBuffer_Release(&views[k]);
+    if (failed) return NULL;
+    Py_RETURN_NONE;
+}
