@@ -57,3 +57,18 @@ int fg_get_rows_or_one(PyObject *object, Py_ssize_t rows, Py_ssize_t width, cons
     PyBuffer_Release(view);
     return -1;
 }
+
+int fg_get_vector(PyObject *object, Py_ssize_t count, Py_ssize_t itemsize, const char *format, int flags,
+                  const char *name, Py_buffer *view) {
+    if (PyObject_GetBuffer(object, view, flags | PyBUF_STRIDES | PyBUF_FORMAT)) return -1;
+    const char *code = view->format == NULL ? "" : view->format;
+    if (code[0] == '<' || code[0] == '=' || code[0] == '@') ++code;
+    int sized = count < 0 || view->shape[0] == count;
+    if (view->ndim != 1 || !sized || view->itemsize != itemsize || strcmp(code, format) != 0) {
+        PyErr_Format(PyExc_TypeError, "%s must be a one-dimensional%s array of '%s' items (%zd of them; -1: any)", name,
+                     flags & PyBUF_WRITABLE ? " writable" : "", format, count);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}

@@ -8,21 +8,6 @@
 #include <stdint.h>
 #include <string.h>
 
-/* A one-dimensional buffer of `count` items of `itemsize` bytes in the struct format `format` (a byte-order
- * prefix allowed), strided; -1 and a TypeError naming it otherwise. */
-static int take_items(PyObject *object, Py_ssize_t count, Py_ssize_t itemsize, const char *format, const char *name,
-                      Py_buffer *view) {
-    if (PyObject_GetBuffer(object, view, PyBUF_STRIDES | PyBUF_FORMAT)) return -1;
-    const char *code = view->format == NULL ? "" : view->format;
-    if (code[0] == '<' || code[0] == '=' || code[0] == '@') ++code;
-    if (view->ndim != 1 || view->shape[0] != count || view->itemsize != itemsize || strcmp(code, format) != 0) {
-        PyErr_Format(PyExc_TypeError, "%s must be a one-dimensional array of %zd '%s' items", name, count, format);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
-
 /* vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged) -> None
  *
  * packed: (N, >= 3) C-contiguous float64 vehicle state rows (positions first, world ENU m); low, high: (N, 3)
@@ -51,16 +36,15 @@ PyObject *fg_vehicle_flags(PyObject *Py_UNUSED(module), PyObject *const *args, P
     held = 2;
     if (fg_get_doubles(args[2], 3 * rows, "high", &views[2])) goto done;
     held = 3;
-    if (take_items(args[3], rows, 4, "I", "status", &views[3])) goto done;
+    if (fg_get_vector(args[3], rows, 4, "I", 0, "status", &views[3])) goto done;
     held = 4;
-    if (take_items(args[4], rows, 1, "?", "depleted", &views[4])) goto done;
+    if (fg_get_vector(args[4], rows, 1, "?", 0, "depleted", &views[4])) goto done;
     held = 5;
-    if (PyObject_GetBuffer(args[6], &views[5], PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE)) goto done;
+    if (fg_get_vector(args[6], -1, 1, "?", PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE, "flagged", &views[5])) goto done;
     held = 6;
-    envs = views[5].len;
-    if (views[5].itemsize != 1 || views[5].format == NULL || strcmp(views[5].format, "?") != 0 || envs < 1 ||
-        rows % envs != 0) {
-        PyErr_Format(PyExc_TypeError, "flagged must be a writable C-contiguous bool array whose size divides %zd", rows);
+    envs = views[5].shape[0];
+    if (envs < 1 || rows % envs != 0) {
+        PyErr_Format(PyExc_TypeError, "flagged must have a size that divides %zd", rows);
         goto done;
     }
     const double *state = views[0].buf, *low = views[1].buf, *high = views[2].buf;

@@ -52,4 +52,10 @@ int fg_get_doubles(PyObject *object, Py_ssize_t count, const char *name, Py_buff
 int fg_get_rows_or_one(PyObject *object, Py_ssize_t rows, Py_ssize_t width, const char *name, Py_buffer *view,
                        Py_ssize_t *row_stride);
 
+/* A one-dimensional buffer of `count` items (any count if count < 0) of `itemsize` bytes in the struct format
+ * `format` (a byte-order prefix allowed), taken with `flags` on top of strides and format (PyBUF_C_CONTIGUOUS,
+ * PyBUF_WRITABLE; without PyBUF_C_CONTIGUOUS, use view->strides[0]); -1 and a TypeError naming it otherwise. */
+int fg_get_vector(PyObject *object, Py_ssize_t count, Py_ssize_t itemsize, const char *format, int flags,
+                  const char *name, Py_buffer *view);
+
 #endif

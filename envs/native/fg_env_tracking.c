@@ -9,7 +9,6 @@
 #include "fg_env_step.h"
 
 #include <math.h>
-#include <string.h>
 
 /* The heading of the body x axis on the world xy plane, rad, from a body-to-world quaternion [x, y, z, w]. */
 static double heading(const double *q) {
@@ -31,17 +30,6 @@ static double python_remainder(double value, double modulus) {
 /* An angle wrapped to (-pi, pi], rad, as task.wrap_angle wraps it. */
 static double wrap_angle(double angle) {
     return python_remainder(angle + M_PI, 2.0 * M_PI) - M_PI;
-}
-
-/* A writable C-contiguous float64 buffer of `count` values (-1 and a TypeError naming it otherwise). */
-static int take_doubles_out(PyObject *object, Py_ssize_t count, const char *name, Py_buffer *view) {
-    if (PyObject_GetBuffer(object, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | PyBUF_WRITABLE)) return -1;
-    if (!fg_is_float64(view) || view->len != 8 * count) {
-        PyErr_Format(PyExc_TypeError, "%s must be a writable C-contiguous float64 array of %zd values", name, count);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
 }
 
 /* tracking_terms(packed, quiet, positions, yaws, error, yaw_error, reward) -> None
@@ -69,18 +57,14 @@ PyObject *fg_tracking_terms(PyObject *Py_UNUSED(module), PyObject *const *args, 
     }
     rows = packed->shape[0];
     width = packed->shape[1];
-    if (PyObject_GetBuffer(args[1], quiet, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT)) goto done;
+    if (fg_get_vector(args[1], rows, 1, "?", PyBUF_C_CONTIGUOUS, "quiet", quiet)) goto done;
     held = 2;
-    if (quiet->itemsize != 1 || quiet->format == NULL || strcmp(quiet->format, "?") != 0 || quiet->len != rows) {
-        PyErr_Format(PyExc_TypeError, "quiet must be a C-contiguous bool array of %zd values", rows);
-        goto done;
-    }
     if (fg_get_rows_or_one(args[2], rows, 3, "positions", &views[2], &position_stride)) goto done;
     held = 3;
     if (fg_get_rows_or_one(args[3], rows, 1, "yaws", &views[3], &yaw_stride)) goto done;
     held = 4;
     for (int k = 0; k < 3; ++k) {
-        if (take_doubles_out(args[4 + k], rows, names[k], &views[4 + k])) goto done;
+        if (fg_get_vector(args[4 + k], rows, 8, "d", PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE, names[k], &views[4 + k])) goto done;
         held = 5 + k;
     }
     const double *state = packed->buf, *target = views[2].buf, *yaw = views[3].buf;
