@@ -6,12 +6,14 @@ switched off between groups, so each env flies as if alone in its world, bit
 for bit like the env made on its own with the same seed (tests). Each env has
 its own task object, clock, step count and episode generator, and resets on
 its own (:meth:`VectorCore.reset_envs`: its vehicles, their firmware instances,
-their battery accounts; the envs that restart together in one call), while one agent step of all M is one action write, one
-call into the C tick loop for every vehicle of every env, and one observation
-build. The task verdicts are the task kind's batch's (:class:`VerdictBatch`), one
-pass over arrays for the envs to which nothing happened (no contact event, no
-vehicle outcome); only the others, and those the batch leaves undecided, are
-judged env by env by their own tasks.
+their battery accounts; the envs that restart together in one call), while one
+agent step of all M is one action write, one call into the C tick loop for
+every vehicle of every env, and one observation build. The outcome screen of
+every vehicle is one C call (``envs/native`` ``vehicle_flags``); the task
+verdicts are the task kind's batch's (:class:`VerdictBatch`), one pass over
+arrays for the envs to which nothing happened (no contact event, no vehicle
+outcome); only the others, and those the batch leaves undecided, are judged env
+by env by their own tasks.
 
 The termination policy is :class:`~formation_gym.envs.core.FlightCore`'s, per env.
 """

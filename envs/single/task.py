@@ -136,7 +136,8 @@ def tracking_terms(packed: np.ndarray, quiet: np.ndarray, positions: np.ndarray,
 @dataclasses.dataclass
 class StepBatch:
     """The verdicts of M envs' tasks on one agent step: the fields of :class:`TaskStep` as (M,) arrays over the
-    envs, and which envs they decide (an env not decided reads 0 / False until :meth:`put`).
+    envs, and which envs they decide. An env not decided reads False and the terms the batch found for it (0 for
+    an env it was not asked to judge) until :meth:`put` records its own task's verdict.
 
     Attributes:
         reward: Each env's reward.
@@ -157,6 +158,13 @@ class StepBatch:
         """No env decided yet."""
         flags = np.zeros(count, dtype=bool)
         return cls(np.zeros(count), flags, np.zeros(count), np.zeros(count), flags.copy())
+
+    @classmethod
+    def incomplete(
+        cls, reward: np.ndarray, progress: np.ndarray, tracking_error_m: np.ndarray, decided: np.ndarray
+    ) -> StepBatch:
+        """The verdicts of a step that none of the ``decided`` ((M,) bool) envs completed, from (M,) arrays."""
+        return cls(reward, np.zeros(len(decided), dtype=bool), progress, tracking_error_m, decided)
 
     def decide(self, envs: np.ndarray, reward: np.ndarray, progress: np.ndarray, tracking_error_m: np.ndarray) -> None:
         """Record the verdicts of the (K,) ``envs`` (indices) on a step none of them completed."""

@@ -71,7 +71,7 @@ class HoverBatch(TaskBatch):
             task = tasks[env]
             task._entry_s = None
             task._last_time_s = time
-        return StepBatch(reward, np.zeros(len(tasks), dtype=bool), progress, error, decided)
+        return StepBatch.incomplete(reward, progress, error, decided)
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         return self._positions, self._velocities

@@ -53,7 +53,7 @@ class TrackBatch(TaskBatch):
         decided = quiet & ~((time_s >= self._duration_s) & (error < FINAL_RADIUS_M))  # not complete, as evaluate tells
         progress = time_s / self._duration_s
         progress = np.where(decided, np.where(1.0 < progress, 1.0, progress), 0.0)
-        return StepBatch(reward, np.zeros(len(quiet), dtype=bool), progress, error, decided)
+        return StepBatch.incomplete(reward, progress, error, decided)
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         reference = self._reference(time_s)
