@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import statistics
 import time
 from collections.abc import Callable, Mapping
@@ -111,20 +112,27 @@ def rate_samples(action: Callable[[], object], *, count: int, repeats: int) -> t
 
 
 def interleaved_rates(
-    actions: Mapping[str, tuple[Callable[[], object], int]], *, repeats: int
+    actions: Mapping[str, tuple[Callable[[], object], int]], *, repeats: int, min_seconds: float = 0.0
 ) -> dict[str, tuple[float, ...]]:
     """Throughput of each ``name: (action, count)`` (the action does ``count`` operations), operations per
     second, with the repeats interleaved: repeat r times every action once before repeat r + 1 starts. On
     a shared machine whose speed drifts, a case and its reference are then measured under the same
-    conditions. One untimed call of each action first."""
-    for action, _ in actions.values():
+    conditions. One untimed call of each action first; with ``min_seconds`` > 0 that call also sizes the
+    case: a repeat calls the action as many times as make it last at least ``min_seconds`` (by the untimed
+    call's time), so that a fast case is not timed over a few milliseconds, where a burst of load on a
+    shared machine moves it most."""
+    calls: dict[str, int] = {}
+    for name, (action, _) in actions.items():
+        start = time.perf_counter()
         action()
+        calls[name] = max(1, math.ceil(min_seconds / max(time.perf_counter() - start, 1e-9)))
     samples: dict[str, list[float]] = {name: [] for name in actions}
     for _ in range(repeats):
         for name, (action, count) in actions.items():
             start = time.perf_counter()
-            action()
-            samples[name].append(count / (time.perf_counter() - start))
+            for _ in range(calls[name]):
+                action()
+            samples[name].append(count * calls[name] / (time.perf_counter() - start))
     return {name: tuple(values) for name, values in samples.items()}
 
 

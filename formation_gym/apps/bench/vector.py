@@ -11,7 +11,8 @@ the task's horizon. A vector env's figure counts env steps (M per call); its
 ``formation_gym.make_parallel_vec``; its ratio is over ``formation_analytic``),
 each agent flying the same climb; a formation env step is one team step. Both run on one thread (one process, no worker
 pool), so the ratio is per core. The repeats are interleaved, so each case and its
-reference see the same machine load.
+reference see the same machine load, and each repeat of a case lasts at least
+:data:`MIN_SECONDS` (a fast case flies its calls again until it does).
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ ENV_ID = "formation_gym/Hover-v0"
 FORMATION_ID = "formation_gym/FormationSwap-v0"
 FORMATION_AGENTS, FORMATION_COUNT = 4, 16
 COUNTS = (1, 16, 64, 256)
+#: The least time of one repeat of a case, s (a tenth of it with ``--quick``).
+MIN_SECONDS = 0.1
 BACKENDS = ("pybullet", "analytic")
 
 
@@ -82,7 +85,7 @@ def main(args: argparse.Namespace) -> int:
             env.reset(seed=0)
             calls = max(10, 4 * steps // count)
             cases[f"vector_{backend}_{count}"] = (functools.partial(_vector_steps, env, calls), calls * count)
-        rates = interleaved_rates(cases, repeats=args.repeats)
+        rates = interleaved_rates(cases, repeats=args.repeats, min_seconds=MIN_SECONDS / 10 if args.quick else MIN_SECONDS)
     finally:
         single.close()
         formation.close()

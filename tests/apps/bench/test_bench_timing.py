@@ -1,5 +1,7 @@
 """Bench helpers (formation_gym/apps/bench/timing.py): interleaved timing, the published-figure scaling and the bench worlds."""
 
+import time
+
 import gymnasium as gym
 import pytest
 
@@ -14,6 +16,19 @@ def test_interleaved_rates_alternate_the_cases_repeat_by_repeat():
     assert calls == ["a", "b"] * 4  # one untimed warm-up round, then three timed ones
     assert [len(samples) for samples in rates.values()] == [3, 3]
     assert all(rate > 0 for samples in rates.values() for rate in samples)
+
+
+def test_interleaved_rates_size_a_fast_case_to_the_minimum_time():
+    calls: list[str] = []
+
+    def slow() -> None:
+        calls.append("slow")
+        time.sleep(0.02)
+
+    rates = interleaved_rates({"fast": (lambda: calls.append("fast"), 1), "slow": (slow, 1)}, repeats=2, min_seconds=0.01)
+    assert calls.count("slow") == 3  # already longer than the minimum: once per round
+    assert calls.count("fast") > 3 * 2  # many calls per timed repeat
+    assert rates["fast"][0] > rates["slow"][0]
 
 
 def test_published_figures_scale_with_the_measured_limit():
