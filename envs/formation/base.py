@@ -364,7 +364,7 @@ class TeamReadout:
             events = collisions[i]
             outcome = own[i]
             info["time_s"] = time_s
-            info["collisions"] = [collision_info(event) for event in events if is_collision(event)] if events else []
+            info["collisions"] = tuple(collision_info(event) for event in events if is_collision(event)) if events else ()
             info["on_ground"] = on_ground(tuple(events), i) if events else False
             info["min_separation_m"] = step_min_separation
             info["episode_min_separation_m"] = episode_min_separation

@@ -165,7 +165,7 @@ class FormationObstaclesEnv(FormationEnv, task=ObstacleSwapTask):
         ...     actions = {agent: np.zeros(4, dtype=np.float32) for agent in env.agents}
         ...     observations, rewards, terminations, truncations, infos = env.step(actions)
         >>> round(infos["uav_3"]["time_s"], 2), infos["uav_3"]["outcome"], infos["uav_3"]["collisions"]
-        (0.12, None, [])
+        (0.12, None, ())
         >>> env.close()
     """
 

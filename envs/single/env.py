@@ -166,7 +166,7 @@ class SingleUAVEnv(ConstructorArguments, CoreView, gym.Env):
         collisions = () if result is None else result.collisions
         # Item by item: cheaper than update() with keywords, which first builds a dict of them (every step).
         info["time_s"] = self.core.time_s
-        info["collisions"] = [collision_info(event) for event in collisions if is_collision(event)] if collisions else []
+        info["collisions"] = tuple(collision_info(event) for event in collisions if is_collision(event)) if collisions else ()
         info["on_ground"] = on_ground(collisions, 0) if collisions else False
         info["progress"] = progress
         info["tracking_error_m"] = tracking_error

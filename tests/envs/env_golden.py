@@ -73,7 +73,7 @@ def _info_numbers(info: dict[str, Any]) -> tuple[list[str], list[float]]:
                 if isinstance(value[inner], numbers.Real):
                     keys.append(f"{key}.{inner}")
                     values.append(float(value[inner]))
-        elif isinstance(value, list):
+        elif isinstance(value, (list, tuple)):
             keys.append(f"{key}#len")
             values.append(float(len(value)))
     return keys, values

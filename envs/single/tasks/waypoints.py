@@ -69,7 +69,7 @@ class WaypointsEnv(SingleUAVEnv, task=RouteTask):
         >>> for _ in range(3):
         ...     observation, reward, terminated, truncated, info = env.step(np.zeros(4, dtype=np.float32))
         >>> round(info["time_s"], 2), info["progress"], info["is_success"], info["collisions"]
-        (0.12, 0.0, False, [])
+        (0.12, 0.0, False, ())
         >>> env.close()
     """
 

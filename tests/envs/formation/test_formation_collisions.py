@@ -88,7 +88,7 @@ def test_obstacle_hit_ends_the_episode_and_penalises_only_the_culprit():
         assert infos["uav_0"]["outcome"] == "collision"
         assert [(event["kind"], event["other_index"]) for event in infos["uav_0"]["collisions"]][0] == ("obstacle", 0)
         assert infos["uav_1"]["outcome"] is None and infos["uav_1"]["episode_outcome"] == "collision"
-        assert infos["uav_1"]["collisions"] == []
+        assert infos["uav_1"]["collisions"] == ()
         assert rewards["uav_0"] < -5.0 < rewards["uav_1"]
     finally:
         env.close()

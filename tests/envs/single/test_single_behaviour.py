@@ -30,7 +30,7 @@ def test_hover_take_off_succeeds_and_costs_hover_like_power():
         env.reset(seed=0)
         info = _fly_reference(env)
         assert info["outcome"] == "success" and info["is_success"]
-        assert info["collisions"] == []
+        assert info["collisions"] == ()
         mean_power = info["energy_wh"] * 3600 / info["time_s"]
         assert 150 < mean_power < 220  # take-off plus hover of a 1.54 kg quad
         assert 0.99 < info["soc"] < 1.0
