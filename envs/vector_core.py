@@ -61,6 +61,15 @@ class VerdictBatch(Protocol):
         """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) it can
         decide, at ``time_s`` ((M,) s since each env's reset), from the stack's packed vehicle states (M n, 24)."""
 
+    def judge(
+        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TraceWindow
+    ) -> Any:
+        """Env ``env``'s verdict on a step the batch did not decide, by its own task's ``evaluate`` (given any task
+        state the batch keeps for it)."""
+
+    def restarted(self, envs: Sequence[int]) -> None:
+        """The tasks of ``envs`` (indices) were just reset."""
+
 
 class VectorStep(NamedTuple):
     """What one agent step of the M envs came to (a tuple: one is made every step); an env that was not stepped
@@ -70,6 +79,8 @@ class VectorStep(NamedTuple):
         verdicts: The task verdicts of the stepped envs.
         terminated: (M,) bool: the env's episode ended by an outcome or by success.
         truncated: (M,) bool: it ended at the time limit.
+        ended: (M,) bool: terminated or truncated.
+        ended_count: How many envs ended.
         outcomes: Each env's episode outcome (None while it runs).
         results: The full result of each env judged on its own (a contact event, a vehicle outcome, or
             undecided by the batch), by env; the others' are their arrays' entries.
@@ -78,6 +89,8 @@ class VectorStep(NamedTuple):
     verdicts: BatchVerdicts
     terminated: np.ndarray
     truncated: np.ndarray
+    ended: np.ndarray
+    ended_count: int
     outcomes: list[Outcome | None]
     results: dict[int, StepResult]
 
@@ -117,6 +130,10 @@ class VectorCore(CoreSetup):
         self.time_s = np.zeros(self.num_envs)
         """(M,) seconds since each env's last reset (summed step by step, as :class:`FlightCore` sums its clock)."""
         self._arm_pending = np.ones(self.num_envs, dtype=bool)
+        self._arming = True
+        """Some env's first action after its reset is still to be delivered (it arms)."""
+        self._every_env = np.ones(self.num_envs, dtype=bool)  # (the quiet envs of a step on which nothing happened)
+        self._every_env.setflags(write=False)
         self._low = np.full((self.num_vehicles, 3), -np.inf)  # each vehicle's arena limits (its env's), world ENU m
         self._high = np.full((self.num_vehicles, 3), np.inf)
         self._windows = [TraceWindow(self.stack.trace, e * per_env, per_env) for e in range(self.num_envs)]
@@ -145,8 +162,10 @@ class VectorCore(CoreSetup):
             vehicles.extend(self.vehicles_of(env))
             positions.append(start.positions)
             yaws.append(start.yaws)
+        self.batch.restarted(envs)
         self.stack.reset_vehicles(vehicles, np.concatenate(positions), np.concatenate(yaws), rngs)
         self._arm_pending[envs] = True
+        self._arming = True
         self.time_s[envs] = 0.0
 
     def states_of(self, env: int) -> VehicleStates:
@@ -163,19 +182,21 @@ class VectorCore(CoreSetup):
             NonFiniteInputError: A NaN or infinite component.
         """
         per_env = self.per_env
-        live = np.repeat(active, per_env) if per_env > 1 else active.copy()
+        live = np.repeat(active, per_env) if per_env > 1 else active  # (read only, but where links drop)
         if self._lossy:  # tasks whose links can drop: ask each active env
+            live = live.copy()
             times = self.time_s.tolist()
             for env in active.nonzero()[0].tolist():
                 live[env * per_env : (env + 1) * per_env] = ~self.tasks[env].links_lost(times[env])
-        pending = self._arm_pending
-        if pending.any():
-            arming = np.repeat(pending, per_env)
-            self.codec.command(actions, ArmRequest.ARM, live & arming)
-            self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
-            pending &= ~live.reshape(self.num_envs, per_env).any(axis=1)  # a delivered action armed its env
-        else:
+        if not self._arming:  # the usual step: no env arms
             self.codec.command(actions, ArmRequest.KEEP, live)
+            return
+        pending = self._arm_pending
+        arming = np.repeat(pending, per_env)
+        self.codec.command(actions, ArmRequest.ARM, live & arming)
+        self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
+        pending &= ~live.reshape(self.num_envs, per_env).any(axis=1)  # a delivered action armed its env
+        self._arming = bool(np.count_nonzero(pending))
 
     def advance(self, active: np.ndarray) -> VectorStep:
         """Fly one agent step of controller ticks for every vehicle (one C call); the verdicts and outcomes of the
@@ -184,38 +205,48 @@ class VectorCore(CoreSetup):
         collisions = stack.run(self.ticks_per_step)
         count, per_env = self.num_envs, self.per_env
         time_s = self.time_s
-        np.add(time_s, self.ticks_per_step * stack.dt, out=time_s, where=active)
+        stepped = np.count_nonzero(active)
+        every_env = stepped == count
+        if every_env:
+            time_s += self.ticks_per_step * stack.dt
+        else:
+            np.add(time_s, self.ticks_per_step * stack.dt, out=time_s, where=active)
         status_words = stack.status
         depleted = stack.meter.depleted
         packed = stack.states.packed
         flagged = np.empty(count, dtype=bool)  # an env with a vehicle outcome to report (any_flagged's rule, in C)
-        vehicle_flags(packed, self._low, self._high, status_words, depleted, CRASHED_BIT, flagged)
+        flagged_envs = vehicle_flags(packed, self._low, self._high, status_words, depleted, CRASHED_BIT, flagged)
         by_env: dict[int, list[CollisionEvent]] = {}
         for event in collisions:
             by_env.setdefault(event.vehicle // per_env, []).append(event)
-        quiet = active & ~flagged
-        if by_env:
-            quiet[list(by_env)] = False
+        if every_env and not flagged_envs and not by_env:
+            quiet = self._every_env
+        else:
+            quiet = active & ~flagged
+            if by_env:
+                quiet[list(by_env)] = False
         verdicts = self.batch.evaluate(time_s, packed, quiet)
         # An env with no vehicle outcome: episode_outcome's rule, success else the time limit.
         decided = verdicts.decided
         terminated = decided & verdicts.success
-        truncated = decided & ~terminated & (time_s >= self.time_limit_s - TIME_LIMIT_SLACK_S)
+        truncated = time_s >= self.time_limit_s - TIME_LIMIT_SLACK_S
         outcomes: list[Outcome | None] = [None] * count
-        if terminated.any() or truncated.any():
-            for env in terminated.nonzero()[0].tolist():
-                outcomes[env] = Outcome.SUCCESS
+        if np.count_nonzero(truncated):
+            truncated &= decided & ~terminated
             for env in truncated.nonzero()[0].tolist():
                 outcomes[env] = Outcome.TIME_LIMIT
+        if np.count_nonzero(terminated):
+            for env in terminated.nonzero()[0].tolist():
+                outcomes[env] = Outcome.SUCCESS
         results: dict[int, StepResult] = {}
-        alone = (active & ~decided).nonzero()[0].tolist()
-        if alone:
+        if np.count_nonzero(decided) < stepped:
             context = (status_words.tolist(), depleted.tolist(), time_s.tolist())
-            for env in alone:
+            for env in (active & ~decided).nonzero()[0].tolist():
                 result = results[env] = self._judge(env, by_env.get(env, ()), bool(flagged[env]), *context)
                 verdicts.put(env, result.verdict)
                 outcomes[env], terminated[env], truncated[env] = result.outcome, result.terminated, result.truncated
-        return VectorStep(verdicts, terminated, truncated, outcomes, results)
+        ended = terminated | truncated
+        return VectorStep(verdicts, terminated, truncated, ended, int(np.count_nonzero(ended)), outcomes, results)
 
     def _judge(
         self, env: int, events: Sequence[CollisionEvent], flagged: bool, status: list[int], depleted: list[bool],
@@ -227,7 +258,7 @@ class VectorCore(CoreSetup):
         first, per_env = env * self.per_env, self.per_env
         states = self.states_of(env)
         events = tuple(_local(event, first) for event in events)
-        verdict = self.tasks[env].evaluate(time_s[env], states, events, self._windows[env])
+        verdict = self.batch.judge(env, time_s[env], states, events, self._windows[env])
         own_status = status[first : first + per_env]
         by_vehicle = events_by_vehicle(events, per_env)
         if events or flagged:

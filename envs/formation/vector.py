@@ -55,10 +55,11 @@ from formation_gym.envs.formation.base import FormationEnv, TeamReadout, check_t
 from formation_gym.envs.formation.observations import FormationLayout
 from formation_gym.envs.formation.tasks import FormationTask, Verdict
 from formation_gym.envs.outcome import Outcome
+from formation_gym.envs.tick_trace import TraceWindow
 from formation_gym.envs.vector_core import VectorCore
 from formation_gym.envs.vector_env import NativeVectorEnv
 from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
-from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend
+from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend, CollisionEvent, VehicleStates
 from formation_gym.errors import ConfigError
 
 #: Why the formation vector env refuses pybullet (its ConfigError's reason).
@@ -89,10 +90,25 @@ TEAM_KEYWORDS: dict[str, Any] = dict(FormationEnv.__init__.__kwdefaults__)
 
 class TeamBatch:
     """The :class:`~formation_gym.envs.vector_core.VerdictBatch` of formation tasks: it decides no env, so each
-    env is judged by its own task (a team's verdict reads its own step trace, for the completion tick)."""
+    env is judged by its own task (a team's verdict reads its own step trace, for the completion tick).
+
+    Args:
+        tasks: The M tasks, env by env.
+    """
+
+    def __init__(self, tasks: Sequence[FormationTask]) -> None:
+        self.tasks = list(tasks)
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> TeamVerdicts:
         return TeamVerdicts(len(time_s))
+
+    def judge(
+        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TraceWindow
+    ) -> Verdict:
+        return self.tasks[env].evaluate(time_s, states, collisions, trace)
+
+    def restarted(self, envs: Sequence[int]) -> None:
+        """(No task state is kept.)"""
 
 
 class FormationVectorEnv(NativeVectorEnv):
@@ -137,7 +153,7 @@ class FormationVectorEnv(NativeVectorEnv):
         task_kwargs, options = split_task_arguments(task_class, kwargs)
         tasks: list[FormationTask] = [task_class(**task_kwargs) for _ in range(num_envs)]
         flight = flight_options(env_class.__name__, options)
-        core = VectorCore(tasks, flight, DEFAULT_FORMATION_EFFECTS, TeamBatch())
+        core = VectorCore(tasks, flight, DEFAULT_FORMATION_EFFECTS, TeamBatch(tasks))
         per_env = core.per_env
         self.num_formations = num_envs
         """M, the formation envs."""

@@ -8,7 +8,7 @@
 #include <stdint.h>
 #include <string.h>
 
-/* vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged) -> None
+/* vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged) -> int, the envs flagged
  *
  * packed: (N, >= 3) C-contiguous float64 vehicle state rows (positions first, world ENU m); low, high: (N, 3)
  * float64 each vehicle's arena box, m; status: (N,) uint32 firmware status words (strided: a field of the
@@ -21,7 +21,7 @@ PyObject *fg_vehicle_flags(PyObject *Py_UNUSED(module), PyObject *const *args, P
     }
     Py_buffer views[6];
     int held = 0, failed = 1;
-    Py_ssize_t rows = 0, width = 0, envs = 0;
+    Py_ssize_t rows = 0, width = 0, envs = 0, count = 0;
     unsigned long crashed_bit = PyLong_AsUnsignedLong(args[5]);
     if (PyErr_Occurred()) return NULL;
     if (PyObject_GetBuffer(args[0], &views[0], PyBUF_ND | PyBUF_FORMAT)) return NULL;
@@ -64,9 +64,10 @@ PyObject *fg_vehicle_flags(PyObject *Py_UNUSED(module), PyObject *const *args, P
             flagged[i / per_env] = 1;
         }
     }
+    for (Py_ssize_t e = 0; e < envs; ++e) count += flagged[e];
     failed = 0;
 done:
     for (int k = 0; k < held; ++k) PyBuffer_Release(&views[k]);
     if (failed) return NULL;
-    Py_RETURN_NONE;
+    return PyLong_FromSsize_t(count);
 }

@@ -21,9 +21,12 @@ static PyMethodDef module_methods[] = {
     {"tracking_terms", (PyCFunction)(void (*)(void))fg_tracking_terms, METH_FASTCALL,
      "tracking_terms(packed, quiet, positions, yaws, error, yaw_error, reward): each quiet env's distance from its "
      "target (m), yaw error (rad) and tracking reward; 0 for the others."},
+    {"hold_verdicts", (PyCFunction)(void (*)(void))fg_hold_verdicts, METH_FASTCALL,
+     "hold_verdicts(packed, quiet, goal, yaw, height, radius, yaw_tolerance, time_s, entry_s, last_time_s, reward, "
+     "progress, error, decided): the hover batch's verdicts of the quiet envs off the hold tolerances, in one pass."},
     {"vehicle_flags", (PyCFunction)(void (*)(void))fg_vehicle_flags, METH_FASTCALL,
-     "vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged): each env flagged when one of its "
-     "vehicles crashed, ran its battery empty or left its arena box."},
+     "vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged) -> int: each env flagged when one of "
+     "its vehicles crashed, ran its battery empty or left its arena box; returns how many are."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -5,6 +5,7 @@
  *                          observation rows (single-UAV layout; formation layout with neighbour slots);
  *   fg_env_tracking.c      tracking_terms: each env's distance from its target, yaw error and tracking reward
  *                          (the single-UAV task verdicts of envs/single/task.py, for a vector env's M envs);
+ *                          hold_verdicts: the hover batch's whole verdict on those terms;
  *   fg_env_flags.c         vehicle_flags: the envs of a vector env with a vehicle crashed, out of its battery or
  *                          out of its arena (the vector core's outcome screen, envs/vector_core.py);
  *   fg_env_buffers.c       the buffer-protocol helpers they use.
@@ -32,8 +33,10 @@ enum { UNINITIALISED = 0, INITIALISING = 1, READY = 2 };
 extern PyType_Spec fg_action_writer_spec;
 extern PyType_Spec fg_observation_writer_spec;
 extern PyType_Spec fg_formation_writer_spec;
-/* The module's functions (METH_FASTCALL): fg_env_tracking.c tracking_terms, fg_env_flags.c vehicle_flags. */
+/* The module's functions (METH_FASTCALL): fg_env_tracking.c tracking_terms and hold_verdicts, fg_env_flags.c
+ * vehicle_flags. */
 PyObject *fg_tracking_terms(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
+PyObject *fg_hold_verdicts(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 PyObject *fg_vehicle_flags(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 
 /* A copy of exactly `count` doubles from a C-contiguous float64 buffer in fresh PyMem memory (NULL and a

@@ -32,6 +32,29 @@ static double wrap_angle(double angle) {
     return python_remainder(angle + M_PI, 2.0 * M_PI) - M_PI;
 }
 
+/* One env's tracking terms: its distance from `goal` (m) into *error, its yaw error wrapped to (-pi, pi] (rad)
+ * into *yaw_error; returns the tracking reward exp(-distance) + 0.2 exp(-|yaw error|) - 0.2. */
+static double track(const double *row, const double *goal, double yaw, double *error, double *yaw_error) {
+    double dx = goal[0] - row[FG_PACKED_POSITION], dy = goal[1] - row[FG_PACKED_POSITION + 1];
+    double dz = goal[2] - row[FG_PACKED_POSITION + 2];
+    *error = sqrt(dx * dx + dy * dy + dz * dz);
+    *yaw_error = wrap_angle(yaw - heading(row + FG_PACKED_QUATERNION));
+    return exp(-*error) + 0.2 * exp(-fabs(*yaw_error)) - 0.2;
+}
+
+/* Takes args[0] as (M, >= 10) C-contiguous float64 state rows into *packed (their width into *width); -1 and a
+ * TypeError otherwise. */
+static int get_packed(PyObject *object, Py_buffer *packed, Py_ssize_t *width) {
+    if (PyObject_GetBuffer(object, packed, PyBUF_ND | PyBUF_FORMAT)) return -1;
+    if (packed->ndim != 2 || packed->shape[1] < FG_PACKED_QUATERNION + 4 || !fg_is_float64(packed)) {
+        PyErr_Format(PyExc_TypeError, "packed must be (M, >= %d) C-contiguous float64 state rows", FG_PACKED_QUATERNION + 4);
+        PyBuffer_Release(packed);
+        return -1;
+    }
+    *width = packed->shape[1];
+    return 0;
+}
+
 /* tracking_terms(packed, quiet, positions, yaws, error, yaw_error, reward) -> None
  *
  * packed: (M, >= 10) C-contiguous float64 vehicle state rows (envs/world/states.py columns); quiet: (M,) bool, the
@@ -49,14 +72,9 @@ PyObject *fg_tracking_terms(PyObject *Py_UNUSED(module), PyObject *const *args, 
     int held = 0, failed = 1;
     Py_buffer *packed = &views[0], *quiet = &views[1];
     Py_ssize_t rows = 0, width = 0, position_stride = 0, yaw_stride = 0;
-    if (PyObject_GetBuffer(args[0], packed, PyBUF_ND | PyBUF_FORMAT)) return NULL;
+    if (get_packed(args[0], packed, &width)) return NULL;
     held = 1;
-    if (packed->ndim != 2 || packed->shape[1] < FG_PACKED_QUATERNION + 4 || !fg_is_float64(packed)) {
-        PyErr_Format(PyExc_TypeError, "packed must be (M, >= %d) C-contiguous float64 state rows", FG_PACKED_QUATERNION + 4);
-        goto done;
-    }
     rows = packed->shape[0];
-    width = packed->shape[1];
     if (fg_get_vector(args[1], rows, 1, "?", PyBUF_C_CONTIGUOUS, "quiet", quiet)) goto done;
     held = 2;
     if (fg_get_rows_or_one(args[2], rows, 3, "positions", &views[2], &position_stride)) goto done;
@@ -75,12 +93,77 @@ PyObject *fg_tracking_terms(PyObject *Py_UNUSED(module), PyObject *const *args, 
             error[i] = yaw_error[i] = reward[i] = 0.0;
             continue;
         }
-        const double *row = state + i * width, *goal = target + i * position_stride;
-        double dx = goal[0] - row[FG_PACKED_POSITION], dy = goal[1] - row[FG_PACKED_POSITION + 1];
-        double dz = goal[2] - row[FG_PACKED_POSITION + 2];
-        error[i] = sqrt(dx * dx + dy * dy + dz * dz);
-        yaw_error[i] = wrap_angle(yaw[i * yaw_stride] - heading(row + FG_PACKED_QUATERNION));
-        reward[i] = exp(-error[i]) + 0.2 * exp(-fabs(yaw_error[i])) - 0.2;
+        reward[i] = track(state + i * width, target + i * position_stride, yaw[i * yaw_stride], &error[i], &yaw_error[i]);
+    }
+    failed = 0;
+done:
+    for (int k = 0; k < held; ++k) PyBuffer_Release(&views[k]);
+    if (failed) return NULL;
+    Py_RETURN_NONE;
+}
+
+/* hold_verdicts(packed, quiet, goal, yaw, height, radius, yaw_tolerance, time_s, entry_s, last_time_s, reward,
+ *               progress, error, decided) -> None
+ *
+ * The hover batch's step (envs/single/tasks/hover.py HoverBatch.evaluate) in one pass: for each quiet env, its
+ * tracking terms from the shared (3,) float64 `goal` (m) and float `yaw` (rad), as tracking_terms gives them; it
+ * is decided unless its distance is below `radius` (m) and its |yaw error| below `yaw_tolerance` (rad), both
+ * strict (it may be holding: its own task judges it). A decided env gets its climb z / `height` clipped to [0, 1]
+ * (NaN and -0.0 kept, as HoverTask.evaluate clips it) as its progress, and its hold state what its task's
+ * evaluate would leave: entry_s NaN (not holding), last_time_s its time_s. The others get reward, progress and
+ * error 0 and keep their hold state. Arrays: packed (M, >= 10) C-contiguous float64 state rows; quiet, decided
+ * (M,) bool; time_s, entry_s, last_time_s, reward, progress, error (M,) C-contiguous float64 (the last five
+ * written). */
+PyObject *fg_hold_verdicts(PyObject *Py_UNUSED(module), PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 14) {
+        PyErr_SetString(PyExc_TypeError, "hold_verdicts(packed, quiet, goal, yaw, height, radius, yaw_tolerance, time_s, "
+                                         "entry_s, last_time_s, reward, progress, error, decided)");
+        return NULL;
+    }
+    double yaw = PyFloat_AsDouble(args[3]), height = PyFloat_AsDouble(args[4]);
+    double radius = PyFloat_AsDouble(args[5]), yaw_tolerance = PyFloat_AsDouble(args[6]);
+    if (PyErr_Occurred()) return NULL;
+    static const char *const names[] = {"time_s", "entry_s", "last_time_s", "reward", "progress", "error"};
+    Py_buffer views[10];
+    int held = 0, failed = 1;
+    Py_ssize_t rows = 0, width = 0;
+    if (get_packed(args[0], &views[0], &width)) return NULL;
+    held = 1;
+    rows = views[0].shape[0];
+    if (fg_get_vector(args[1], rows, 1, "?", PyBUF_C_CONTIGUOUS, "quiet", &views[1])) goto done;
+    held = 2;
+    if (fg_get_doubles(args[2], 3, "goal", &views[2])) goto done;
+    held = 3;
+    for (int k = 0; k < 6; ++k) {
+        int flags = PyBUF_C_CONTIGUOUS | (k > 0 ? PyBUF_WRITABLE : 0);
+        if (fg_get_vector(args[7 + k], rows, 8, "d", flags, names[k], &views[3 + k])) goto done;
+        held = 4 + k;
+    }
+    if (fg_get_vector(args[13], rows, 1, "?", PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE, "decided", &views[9])) goto done;
+    held = 10;
+    const double *state = views[0].buf, *goal = views[2].buf, *time_s = views[3].buf;
+    const unsigned char *quiet = views[1].buf;
+    double *entry_s = views[4].buf, *last_time_s = views[5].buf;
+    double *reward = views[6].buf, *progress = views[7].buf, *error = views[8].buf;
+    unsigned char *decided = views[9].buf;
+    for (Py_ssize_t i = 0; i < rows; ++i) {
+        const double *row = state + i * width;
+        double yaw_error = 0.0;
+        if (!quiet[i]) {
+            reward[i] = progress[i] = error[i] = 0.0;
+            decided[i] = 0;
+            continue;
+        }
+        reward[i] = track(row, goal, yaw, &error[i], &yaw_error);
+        decided[i] = !(error[i] < radius && fabs(yaw_error) < yaw_tolerance);
+        if (!decided[i]) {
+            progress[i] = 0.0;
+            continue;
+        }
+        double climbed = row[FG_PACKED_POSITION + 2] / height;
+        progress[i] = climbed < 0.0 ? 0.0 : (climbed > 1.0 ? 1.0 : climbed);
+        entry_s[i] = NAN;
+        last_time_s[i] = time_s[i];
     }
     failed = 0;
 done:

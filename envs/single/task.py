@@ -186,8 +186,10 @@ class TaskBatch:
 
     This base decides no env (each is judged by its own :meth:`SingleTask.evaluate`) and asks each task for its
     target. A task kind with a batched verdict subclasses it (its :attr:`SingleTask.batch_class`): its
-    :meth:`evaluate` decides the envs it can, giving each, and leaving each task in, exactly what the task's own
-    evaluate would, and leaves the others (a step that may reach a point or complete the task) untouched.
+    :meth:`evaluate` decides the envs it can, giving each exactly what the task's own evaluate would, and leaves
+    the others (a step that may reach a point or complete the task) to :meth:`judge`. A batch may keep the state
+    that its decided steps leave in their tasks in arrays of its own, and hand it to a task only when the task
+    judges itself (:meth:`judge`); after a reset it takes the tasks' state again (:meth:`restarted`).
 
     Args:
         tasks: The M tasks, env by env.
@@ -201,6 +203,16 @@ class TaskBatch:
         agent step, at ``time_s`` ((M,) s since each env's reset), from ``packed`` ((M, 24) each env's vehicle
         state row at the step's end, as ``VehicleStates.packed``)."""
         return StepBatch.undecided(len(self.tasks))
+
+    def judge(
+        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None
+    ) -> TaskStep:
+        """Env ``env``'s verdict on a step the batch did not decide: its own task's :meth:`SingleTask.evaluate`
+        (given the state the batch keeps for it, if any)."""
+        return self.tasks[env].evaluate(time_s, states, collisions, trace)
+
+    def restarted(self, envs: Sequence[int]) -> None:
+        """The tasks of ``envs`` (indices) were just reset (a batch that keeps task state takes theirs)."""
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         """(M, 3) target positions, m, and velocities, m/s (world ENU): each task's :meth:`SingleTask.target` at its

@@ -83,6 +83,8 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         self.writer = self.layout.writer(core.stack.world.spec.obstacles)
         self._init_vector(core, mode, self.layout.box_space(), rows=num_envs, episodes=num_envs)
         self._target_position = self._target_velocity = np.zeros((num_envs, 3))  # each env's target, world ENU m, m/s
+        self._no_collisions = np.empty(num_envs, dtype=object)
+        self._no_collisions.fill(())
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
     def reset(
@@ -102,19 +104,19 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         core.send(actions, active)
         step = core.advance(active)
         verdicts = step.verdicts
-        self._reset_envs(starting.tolist())
+        if starting.size:
+            self._reset_envs(starting.tolist())
         self._update_targets()
         tracking = verdicts.tracking_error_m
         if starting.size:
             tracking[starting] = self._reset_errors(starting)
         infos = self._infos(step, tracking)
-        rewards, terminations, truncations = verdicts.reward, step.terminated, step.truncated
-        ended = terminations | truncations
+        rewards, terminations, truncations, ended = verdicts.reward, step.terminated, step.truncated, step.ended
         if self.autoreset_mode is AutoresetMode.NEXT_STEP:
             self._pending = ended
             return self._observations(), rewards, terminations, truncations, infos
         observations = self._observations()
-        if ended.any():
+        if step.ended_count:
             final = observations
             ending = ended.nonzero()[0].tolist()
             self._reset_envs(ending)
@@ -159,9 +161,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
             meter.power_w.copy(), meter.mean_power_w, meter.energy_wh, meter.soc.copy(), meter.voltage_v.copy(),
             meter.current_a.copy(), meter.depleted.copy(),
         )))
-        collisions = np.empty(count, dtype=object)
-        for env in range(count):  # one by one: assigning a list of lists makes NumPy inspect each for a shape
-            collisions[env] = []
+        collisions = self._no_collisions.copy()  # () for each env (immutable, so shared)
         outcome = np.empty(count, dtype=object)
         completion = np.empty(count, dtype=object)
         grounded = np.zeros(count, dtype=bool)
@@ -170,9 +170,9 @@ class SingleUAVVectorEnv(NativeVectorEnv):
             for env, result in step.results.items():  # the envs judged on their own: any contact events are theirs
                 events = result.collisions
                 if events:
-                    collisions[env] = [collision_info(event) for event in events if is_collision(event)]
+                    collisions[env] = tuple(collision_info(event) for event in events if is_collision(event))
                     grounded[env] = on_ground(events, 0)
-            for env in (step.terminated | step.truncated).nonzero()[0].tolist():
+            for env in step.ended.nonzero()[0].tolist() if step.ended_count else ():
                 ending = step.outcomes[env]
                 outcome[env] = ending.value
                 if ending is Outcome.SUCCESS:
@@ -183,7 +183,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
             core.time_s.copy(), collisions, grounded, verdicts.progress, tracking, verdicts.success, outcome,
             core.stack.status.astype(np.int64), completion,
         )))
-        infos.update(dict.fromkeys(MASK_KEYS, ~np.zeros(count, dtype=bool)))  # every env carries every key
+        infos.update(dict.fromkeys(MASK_KEYS, np.ones(count, dtype=bool)))  # every env carries every key
         return infos
 
 

@@ -28,7 +28,7 @@ def test_each_env_is_flagged_as_the_single_core_flags_its_vehicles(per_env):
     records["status"] = np.where(rng.uniform(size=count) < 0.1, CRASHED_BIT | 2, 2)
     depleted = rng.uniform(size=count) < 0.1
     flagged = np.ones(count // per_env, dtype=bool)
-    vehicle_flags(packed, low, high, records["status"], depleted, CRASHED_BIT, flagged)
+    flagged_envs = vehicle_flags(packed, low, high, records["status"], depleted, CRASHED_BIT, flagged)
     for env in range(count // per_env):
         own = slice(env * per_env, (env + 1) * per_env)
         expected = any_flagged(
@@ -36,6 +36,7 @@ def test_each_env_is_flagged_as_the_single_core_flags_its_vehicles(per_env):
         )
         assert flagged[env] == expected, f"env {env}"
     assert 0 < flagged.sum() < len(flagged)  # the draw has both kinds
+    assert flagged_envs == flagged.sum()  # it returns how many envs it flagged
 
 
 def test_the_screen_refuses_arrays_of_another_layout():

@@ -8,9 +8,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from formation_gym.envs.actions import Arena
+from formation_gym.envs.native._env_step import hold_verdicts
 from formation_gym.envs.single.env import SingleUAVEnv
 from formation_gym.envs.single.task import (
-    SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, heading, tracking_reward, tracking_terms, wrap_angle,
+    SingleTask, StepBatch, Target, TaskBatch, TaskStep, distance, heading, tracking_reward, wrap_angle,
 )
 from formation_gym.envs.task import Start
 from formation_gym.envs.tick_trace import TickTrace, first_tick
@@ -48,30 +49,55 @@ def _argument(field: str, value: object, bounds: tuple[float, float], unit: str)
 
 class HoverBatch(TaskBatch):
     """M alike hover tasks judged at once. An env is decided unless it is within the hold radius and yaw of the
-    goal (it may be holding: its own task checks the speed and times the hold from the trace)."""
+    goal (it may be holding: its own task checks the speed and times the hold from the trace).
+
+    The batch keeps each task's hold state (the entry time and the time of its last verdict) in two arrays,
+    which a decided step updates at once; a task gets its state only when it judges itself (:meth:`judge`).
+    """
 
     def __init__(self, tasks: Sequence[HoverTask]) -> None:
         super().__init__(tasks)
-        first = tasks[0]
-        self._height, self._yaws = first._goal[2], np.array([first.yaw])
-        self._positions = np.tile(first.goal, (len(tasks), 1))
-        self._velocities = np.zeros((len(tasks), 3))
+        first, count = tasks[0], len(tasks)
+        self._height, self._yaw = first._goal[2], first.yaw
+        self._positions = np.tile(first.goal, (count, 1))
+        self._velocities = np.zeros((count, 3))
         for array in (self._positions, self._velocities):
             array.setflags(write=False)
+        self._entry_s = np.full(count, np.nan)
+        """(M,) each task's hold entry time, s since its reset (NaN: not holding, its ``_entry_s`` None)."""
+        self._last_time_s = np.zeros(count)
+        """(M,) the time of each task's last verdict, s since its reset."""
+        self.restarted(range(count))
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        error, yaw_error, reward = tracking_terms(packed, quiet, self._positions[0], self._yaws)
-        decided = quiet & ~((error < HOLD_RADIUS_M) & (np.abs(yaw_error) < HOLD_YAW_RAD))  # not holding, whatever its speed
-        progress = np.where(decided, packed[:, 2] / self._height, 0.0)
-        progress[progress < 0.0] = 0.0  # clipped to [0, 1] as evaluate clips it (-0.0 and NaN kept)
-        progress[progress > 1.0] = 1.0
-        envs = decided.nonzero()[0]
-        tasks = self.tasks
-        for env, time in zip(envs.tolist(), time_s[envs].tolist()):  # what evaluate leaves in a task not holding
-            task = tasks[env]
-            task._entry_s = None
-            task._last_time_s = time
+        count = len(quiet)
+        reward, progress, error, decided = np.empty(count), np.empty(count), np.empty(count), np.empty(count, dtype=bool)
+        hold_verdicts(  # one C pass (envs/native): the tracking terms, the hold test, the clipped climb, the hold state
+            packed, quiet, self._positions[0], self._yaw, self._height, HOLD_RADIUS_M, HOLD_YAW_RAD,
+            time_s, self._entry_s, self._last_time_s, reward, progress, error, decided,
+        )
         return StepBatch.incomplete(reward, progress, error, decided)
+
+    def judge(
+        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None
+    ) -> TaskStep:
+        task = self.tasks[env]
+        entry_s = float(self._entry_s[env])
+        task._entry_s = None if math.isnan(entry_s) else entry_s
+        task._last_time_s = float(self._last_time_s[env])
+        verdict = task.evaluate(time_s, states, collisions, trace)
+        self._take(env)
+        return verdict
+
+    def restarted(self, envs: Sequence[int]) -> None:
+        for env in envs:
+            self._take(env)
+
+    def _take(self, env: int) -> None:
+        """Keep env ``env``'s task's hold state."""
+        task = self.tasks[env]
+        self._entry_s[env] = np.nan if task._entry_s is None else task._entry_s
+        self._last_time_s[env] = task._last_time_s
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         return self._positions, self._velocities

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from formation_gym.envs.native._env_step import hold_verdicts
 from formation_gym.envs.single.task import (
     StepBatch, TaskBatch, distance, distances, heading, tracking_reward, tracking_terms, wrap_angle,
 )
@@ -113,7 +114,7 @@ def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float =
             states = VehicleStates.adopt(0.0, packed[env : env + 1])
             expected = single[env].evaluate(float(time_s[env]), states, ())
             if not verdicts.decided[env]:
-                verdicts.put(env, batched[env].evaluate(float(time_s[env]), states, ()))
+                verdicts.put(env, batch.judge(env, float(time_s[env]), states, (), None))
             got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
             np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env}")
         positions, velocities = batch.targets(time_s, VehicleStates.adopt(0.0, packed))
@@ -134,6 +135,66 @@ def test_the_hover_batch_decides_envs_off_the_goal_and_leaves_those_that_may_hol
     # is timed from the batch's last step.
     near = _fly(HoverTask, goals, [1.0, 0.2 * HOLD_RADIUS_M], np.full(COUNT, 5.0), yaw=1.0)
     assert near < 0.8 * 2 * COUNT
+
+
+def test_the_hover_batch_hands_its_hold_state_to_the_tasks_that_judge_themselves():
+    # Twin tasks: off the goal (the batch decides and keeps their hold state), then at rest on it (each task judges
+    # itself from the state the batch hands it) until success, whose bonus divides by the step the state gives;
+    # one env restarts on the way, and the batch takes its fresh state.
+    count = 4
+    batched, single = [HoverTask() for _ in range(count)], [HoverTask() for _ in range(count)]
+    for task in batched + single:
+        task.reset(np.random.default_rng(0))
+    batch = HoverTask.batch_class(batched)
+    half_yaw = batched[0].yaw / 2.0
+    at_goal = np.zeros((count, PACKED_WIDTH))
+    at_goal[:, 0:3] = batched[0].goal
+    at_goal[:, 6:10] = [0.0, 0.0, math.sin(half_yaw), math.cos(half_yaw)]
+    away = at_goal.copy()
+    away[:, 2] -= 1.0
+    time_s, successes = np.zeros(count), 0
+    for step in range(45):
+        if step == 3:  # env 1 restarts
+            batched[1].reset(np.random.default_rng(1))
+            single[1].reset(np.random.default_rng(1))
+            batch.restarted([1])
+            time_s[1] = 0.0
+        time_s = time_s + STEP_S
+        packed = away if step < 5 else at_goal
+        verdicts = batch.evaluate(time_s, packed, np.ones(count, dtype=bool))
+        for env in range(count):
+            states = VehicleStates.adopt(0.0, packed[env : env + 1])
+            expected = single[env].evaluate(float(time_s[env]), states, ())
+            if not verdicts.decided[env]:
+                verdicts.put(env, batch.judge(env, float(time_s[env]), states, (), None))
+            got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
+            np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env}, step {step}")
+            successes += bool(expected.success)
+    assert successes >= count  # every env held long enough
+
+
+def test_the_hold_verdicts_refuse_arrays_of_another_layout():
+    count = 4
+    packed, quiet = np.zeros((count, PACKED_WIDTH)), np.ones(count, dtype=bool)
+    arrays = {name: np.zeros(count) for name in ("time_s", "entry_s", "last_time_s", "reward", "progress", "error")}
+    decided = np.zeros(count, dtype=bool)
+
+    def call(**changes):
+        given = {"packed": packed, "quiet": quiet, "goal": np.zeros(3), **arrays, "decided": decided, **changes}
+        hold_verdicts(
+            given["packed"], given["quiet"], given["goal"], 1.0, 2.2, 0.1, 0.1, given["time_s"], given["entry_s"],
+            given["last_time_s"], given["reward"], given["progress"], given["error"], given["decided"],
+        )
+
+    call()
+    for name, bad in (("packed", packed.astype(np.float32)), ("quiet", quiet.astype(np.int8)), ("goal", np.zeros(2)),
+                      ("entry_s", np.zeros(count + 1)), ("decided", np.zeros(count + 1, dtype=bool))):
+        with pytest.raises(TypeError, match=name):
+            call(**{name: bad})
+    read_only = np.zeros(count)
+    read_only.setflags(write=False)
+    with pytest.raises((TypeError, BufferError, ValueError)):
+        call(reward=read_only)
 
 
 @pytest.mark.parametrize("make", [
