@@ -89,6 +89,18 @@ def _states(rng: np.random.Generator, centres: np.ndarray, spread: float, yaw: f
     return packed
 
 
+def _agree(batch: TaskBatch, verdicts: StepBatch, twin, env: int, time_s: float, packed: np.ndarray):
+    """Env ``env``'s verdict (the batch's, else its task's through ``batch.judge``, put into ``verdicts``) must be
+    the bits of its ``twin`` task's own evaluate at ``time_s`` on its row of ``packed``; returns the twin's."""
+    states = VehicleStates.adopt(0.0, packed[env : env + 1])
+    expected = twin.evaluate(time_s, states, ())
+    if not verdicts.decided[env]:
+        verdicts.put(env, batch.judge(env, time_s, states, (), None))
+    got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
+    np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env} at {time_s} s")
+    return expected
+
+
 def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float = 0.0) -> int:
     """Step twin sets of ``COUNT`` tasks: one through its batch (and each undecided env through its own task),
     one env by env, the vehicles about ``centres_of`` the tasks by ``spreads`` (m, one a step); their verdicts must
@@ -111,12 +123,7 @@ def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float =
         assert not (verdicts.decided & ~quiet).any()  # only quiet envs are decided
         decided += int(verdicts.decided.sum())
         for env in range(COUNT):
-            states = VehicleStates.adopt(0.0, packed[env : env + 1])
-            expected = single[env].evaluate(float(time_s[env]), states, ())
-            if not verdicts.decided[env]:
-                verdicts.put(env, batch.judge(env, float(time_s[env]), states, (), None))
-            got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
-            np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env}")
+            _agree(batch, verdicts, single[env], env, float(time_s[env]), packed)
         positions, velocities = batch.targets(time_s, VehicleStates.adopt(0.0, packed))
         for env in range(COUNT):
             target = single[env].target(float(time_s[env]), VehicleStates.adopt(0.0, packed[env : env + 1]))
@@ -163,13 +170,7 @@ def test_the_hover_batch_hands_its_hold_state_to_the_tasks_that_judge_themselves
         packed = away if step < 5 else at_goal
         verdicts = batch.evaluate(time_s, packed, np.ones(count, dtype=bool))
         for env in range(count):
-            states = VehicleStates.adopt(0.0, packed[env : env + 1])
-            expected = single[env].evaluate(float(time_s[env]), states, ())
-            if not verdicts.decided[env]:
-                verdicts.put(env, batch.judge(env, float(time_s[env]), states, (), None))
-            got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
-            np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env}, step {step}")
-            successes += bool(expected.success)
+            successes += _agree(batch, verdicts, single[env], env, float(time_s[env]), packed).success
     assert successes >= count  # every env held long enough
 
 
