@@ -81,10 +81,13 @@ static int take_output(PyObject *object, Py_ssize_t columns, Py_buffer *out) {
     return 0;
 }
 
-/* `row` clipped into [low, high] and rounded to float32 (NaN passes through, as with np.maximum/minimum). */
+/* `row` clipped into [low, high] (low <= high) and rounded to float32 (NaN passes through, as with
+ * np.maximum/minimum). Each bound is one select of the form x86's maxpd/minpd computes (the second operand when
+ * the comparison fails, NaN included), so the loop vectorises. */
 static void store_clipped(const double *row, Py_ssize_t size, const double *low, const double *high, float *out) {
     for (Py_ssize_t j = 0; j < size; ++j) {
-        double value = row[j] < low[j] ? low[j] : (row[j] > high[j] ? high[j] : row[j]);
+        double value = low[j] > row[j] ? low[j] : row[j];
+        value = high[j] < value ? high[j] : value;
         out[j] = (float)value;
     }
 }

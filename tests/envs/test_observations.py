@@ -54,6 +54,21 @@ def test_rows_are_clipped_into_the_space_per_vehicle():
     assert clipped[:, -1].tolist() == [0.5, 0.25]
 
 
+def test_clipping_is_np_clip_with_nan_passing_through_then_float32():
+    rng = np.random.default_rng(3)
+    count = 64
+    packed = state_rows(rng.normal(0.0, 800.0, (count, 3)), velocities=rng.normal(0.0, 30.0, (count, 3)),
+                        rates=rng.normal(0.0, 60.0, (count, 3)))
+    packed[0, 3:6] = [math.nan, -math.inf, math.inf]
+    packed[1, 0:3] = [-0.0, 1000.0, -1000.0]  # a signed zero and both bounds exactly
+    low, high = LAYOUT.bounds()
+    built = LAYOUT.writer(()).build(inputs_for(packed))
+    unclipped = np.concatenate([packed[:, 0:3], packed[:, 6:10], packed[:, 3:6], packed[:, 10:13]], axis=1)
+    expected = np.clip(unclipped, low[:13].astype(np.float64), high[:13].astype(np.float64)).astype(np.float32)
+    np.testing.assert_array_equal(built[:, :13].view(np.int32), expected.view(np.int32))  # NaN and -0.0 alike
+    assert math.isnan(built[0, 7]) and built[0, 8] == low[8] and built[0, 9] == high[9]
+
+
 def reference_features(position, obstacles, radius=5.0, count=3):
     """The obstacle features from the geometry, written out independently of the C writer."""
     found = []
