@@ -71,6 +71,28 @@ class VerdictBatch(Protocol):
         """The tasks of ``envs`` (indices) were just reset."""
 
 
+class OwnTaskJudging:
+    """The :meth:`VerdictBatch.judge` and :meth:`VerdictBatch.restarted` of a batch that keeps no task state: an
+    env the batch does not decide is judged by its own task's ``evaluate``.
+
+    Args:
+        tasks: The M tasks, env by env.
+    """
+
+    def __init__(self, tasks: Sequence[Task]) -> None:
+        self.tasks = list(tasks)
+
+    def judge(
+        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...],
+        trace: TraceWindow | None,
+    ) -> Any:
+        """Env ``env``'s verdict on a step the batch did not decide: its own task's ``evaluate``."""
+        return self.tasks[env].evaluate(time_s, states, collisions, trace)
+
+    def restarted(self, envs: Sequence[int]) -> None:
+        """The tasks of ``envs`` (indices) were just reset (nothing kept to take again)."""
+
+
 class VectorStep(NamedTuple):
     """What one agent step of the M envs came to (a tuple: one is made every step); an env that was not stepped
     reads no verdict (0 / False), not ended, outcome None.
@@ -130,8 +152,6 @@ class VectorCore(CoreSetup):
         self.time_s = np.zeros(self.num_envs)
         """(M,) seconds since each env's last reset (summed step by step, as :class:`FlightCore` sums its clock)."""
         self._arm_pending = np.ones(self.num_envs, dtype=bool)
-        self._arming = True
-        """Some env's first action after its reset is still to be delivered (it arms)."""
         self._every_env = np.ones(self.num_envs, dtype=bool)  # (the quiet envs of a step on which nothing happened)
         self._every_env.setflags(write=False)
         self._low = np.full((self.num_vehicles, 3), -np.inf)  # each vehicle's arena limits (its env's), world ENU m
@@ -165,7 +185,6 @@ class VectorCore(CoreSetup):
         self.batch.restarted(envs)
         self.stack.reset_vehicles(vehicles, np.concatenate(positions), np.concatenate(yaws), rngs)
         self._arm_pending[envs] = True
-        self._arming = True
         self.time_s[envs] = 0.0
 
     def states_of(self, env: int) -> VehicleStates:
@@ -188,15 +207,14 @@ class VectorCore(CoreSetup):
             times = self.time_s.tolist()
             for env in active.nonzero()[0].tolist():
                 live[env * per_env : (env + 1) * per_env] = ~self.tasks[env].links_lost(times[env])
-        if not self._arming:  # the usual step: no env arms
+        pending = self._arm_pending
+        if not np.count_nonzero(pending):  # the usual step: no env arms
             self.codec.command(actions, ArmRequest.KEEP, live)
             return
-        pending = self._arm_pending
         arming = np.repeat(pending, per_env)
         self.codec.command(actions, ArmRequest.ARM, live & arming)
         self.codec.command(actions, ArmRequest.KEEP, live & ~arming)
         pending &= ~live.reshape(self.num_envs, per_env).any(axis=1)  # a delivered action armed its env
-        self._arming = bool(np.count_nonzero(pending))
 
     def advance(self, active: np.ndarray) -> VectorStep:
         """Fly one agent step of controller ticks for every vehicle (one C call); the verdicts and outcomes of the

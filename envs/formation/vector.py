@@ -55,11 +55,10 @@ from formation_gym.envs.formation.base import FormationEnv, TeamReadout, check_t
 from formation_gym.envs.formation.observations import FormationLayout
 from formation_gym.envs.formation.tasks import FormationTask, Verdict
 from formation_gym.envs.outcome import Outcome
-from formation_gym.envs.tick_trace import TraceWindow
-from formation_gym.envs.vector_core import VectorCore
+from formation_gym.envs.vector_core import OwnTaskJudging, VectorCore
 from formation_gym.envs.vector_env import NativeVectorEnv
 from formation_gym.envs.vector_options import autoreset_option, env_count, env_seeds
-from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend, CollisionEvent, VehicleStates
+from formation_gym.envs.world import DEFAULT_FORMATION_EFFECTS, Backend
 from formation_gym.errors import ConfigError
 
 #: Why the formation vector env refuses pybullet (its ConfigError's reason).
@@ -88,7 +87,7 @@ class TeamVerdicts:
 TEAM_KEYWORDS: dict[str, Any] = dict(FormationEnv.__init__.__kwdefaults__)
 
 
-class TeamBatch:
+class TeamBatch(OwnTaskJudging):
     """The :class:`~formation_gym.envs.vector_core.VerdictBatch` of formation tasks: it decides no env, so each
     env is judged by its own task (a team's verdict reads its own step trace, for the completion tick).
 
@@ -96,19 +95,8 @@ class TeamBatch:
         tasks: The M tasks, env by env.
     """
 
-    def __init__(self, tasks: Sequence[FormationTask]) -> None:
-        self.tasks = list(tasks)
-
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> TeamVerdicts:
         return TeamVerdicts(len(time_s))
-
-    def judge(
-        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TraceWindow
-    ) -> Verdict:
-        return self.tasks[env].evaluate(time_s, states, collisions, trace)
-
-    def restarted(self, envs: Sequence[int]) -> None:
-        """(No task state is kept.)"""
 
 
 class FormationVectorEnv(NativeVectorEnv):

@@ -29,6 +29,7 @@ import numpy as np
 from formation_gym.envs.native._env_step import tracking_terms as native_tracking_terms
 from formation_gym.envs.task import Task
 from formation_gym.envs.tick_trace import TickTrace
+from formation_gym.envs.vector_core import OwnTaskJudging
 from formation_gym.envs.world import CollisionEvent, VehicleStates
 
 #: A float, or an array of floats (the formulas of this module take either).
@@ -181,7 +182,7 @@ class StepBatch:
         self.tracking_error_m[env] = verdict.tracking_error_m
 
 
-class TaskBatch:
+class TaskBatch(OwnTaskJudging):
     """M alike tasks of one kind (the same class and arguments; a vector env's), judged and targeted at once.
 
     This base decides no env (each is judged by its own :meth:`SingleTask.evaluate`) and asks each task for its
@@ -195,24 +196,11 @@ class TaskBatch:
         tasks: The M tasks, env by env.
     """
 
-    def __init__(self, tasks: Sequence[SingleTask]) -> None:
-        self.tasks = list(tasks)
-
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
         """The verdicts of envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) after an
         agent step, at ``time_s`` ((M,) s since each env's reset), from ``packed`` ((M, 24) each env's vehicle
         state row at the step's end, as ``VehicleStates.packed``)."""
         return StepBatch.undecided(len(self.tasks))
-
-    def judge(
-        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None
-    ) -> TaskStep:
-        """Env ``env``'s verdict on a step the batch did not decide: its own task's :meth:`SingleTask.evaluate`
-        (given the state the batch keeps for it, if any)."""
-        return self.tasks[env].evaluate(time_s, states, collisions, trace)
-
-    def restarted(self, envs: Sequence[int]) -> None:
-        """The tasks of ``envs`` (indices) were just reset (a batch that keeps task state takes theirs)."""
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
         """(M, 3) target positions, m, and velocities, m/s (world ENU): each task's :meth:`SingleTask.target` at its

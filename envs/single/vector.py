@@ -104,8 +104,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         core.send(actions, active)
         step = core.advance(active)
         verdicts = step.verdicts
-        if starting.size:
-            self._reset_envs(starting.tolist())
+        self._reset_envs(starting.tolist())
         self._update_targets()
         tracking = verdicts.tracking_error_m
         if starting.size:
