@@ -29,7 +29,7 @@ from formation_gym.envs.core import (
     TIME_LIMIT_SLACK_S, CoreSetup, FlightOptions, StepResult, arena_limits, episode_outcome, events_by_vehicle,
     horizon_steps, vehicle_outcomes,
 )
-from formation_gym.envs.native._env_step import vehicle_flags
+from formation_gym.envs.native._env_step import step_ends, vehicle_flags
 from formation_gym.envs.outcome import CRASHED_BIT, Outcome
 from formation_gym.envs.task import Task, Verdict
 from formation_gym.envs.tick_trace import TraceWindow
@@ -244,27 +244,29 @@ class VectorCore(CoreSetup):
             if by_env:
                 quiet[list(by_env)] = False
         verdicts = self.batch.evaluate(time_s, packed, quiet)
-        # An env with no vehicle outcome: episode_outcome's rule, success else the time limit.
+        # An env with no vehicle outcome: episode_outcome's rule, success else the time limit (one C pass).
         decided = verdicts.decided
-        terminated = decided & verdicts.success
-        truncated = time_s >= self.time_limit_s - TIME_LIMIT_SLACK_S
+        ends = np.empty((3, count), dtype=bool)
+        decided_count, terminated_count, truncated_count = step_ends(
+            decided, verdicts.success, time_s, self.time_limit_s - TIME_LIMIT_SLACK_S, ends
+        )
+        terminated, truncated, ended = ends
         outcomes: list[Outcome | None] = [None] * count
-        if np.count_nonzero(truncated):
-            truncated &= decided & ~terminated
-            for env in truncated.nonzero()[0].tolist():
-                outcomes[env] = Outcome.TIME_LIMIT
-        if np.count_nonzero(terminated):
-            for env in terminated.nonzero()[0].tolist():
-                outcomes[env] = Outcome.SUCCESS
+        for env in truncated.nonzero()[0].tolist() if truncated_count else ():
+            outcomes[env] = Outcome.TIME_LIMIT
+        for env in terminated.nonzero()[0].tolist() if terminated_count else ():
+            outcomes[env] = Outcome.SUCCESS
+        ended_count = terminated_count + truncated_count
         results: dict[int, StepResult] = {}
-        if np.count_nonzero(decided) < stepped:
+        if decided_count < stepped:
             context = (status_words.tolist(), depleted.tolist(), time_s.tolist())
             for env in (active & ~decided).nonzero()[0].tolist():
                 result = results[env] = self._judge(env, by_env.get(env, ()), bool(flagged[env]), *context)
                 verdicts.put(env, result.verdict)
                 outcomes[env], terminated[env], truncated[env] = result.outcome, result.terminated, result.truncated
-        ended = terminated | truncated
-        return VectorStep(verdicts, terminated, truncated, ended, int(np.count_nonzero(ended)), outcomes, results)
+                ended[env] = result.terminated or result.truncated
+                ended_count += bool(ended[env])
+        return VectorStep(verdicts, terminated, truncated, ended, ended_count, outcomes, results)
 
     def _judge(
         self, env: int, events: Sequence[CollisionEvent], flagged: bool, status: list[int], depleted: list[bool],

@@ -196,8 +196,18 @@ class EnergyMeter:
     def mean_power_w(self) -> np.ndarray:
         """(N,) mean electrical power over the ticks since :meth:`start_step`, W (energy drawn / their duration;
         0 before any)."""
-        duration = (self.ticks - self._step_start_ticks) * self.dt
+        duration = self.step_duration_s
         return (self._energy_j - self._step_start_j) / duration if duration > 0.0 else np.zeros(self.num_vehicles)
+
+    @property
+    def step_start_j(self) -> np.ndarray:
+        """(N,) energy drawn at :meth:`start_step`, J: the meter's own array (read it, do not write it)."""
+        return self._step_start_j
+
+    @property
+    def step_duration_s(self) -> float:
+        """Seconds accounted since :meth:`start_step`."""
+        return (self.ticks - self._step_start_ticks) * self.dt
 
     @property
     def energy_j(self) -> np.ndarray:
@@ -235,7 +245,7 @@ class EnergyMeter:
         depleted (:data:`INFO_KEYS`, in that order)."""
         battery = self.battery
         energy_j = float(self._energy_j[vehicle])
-        duration = (self.ticks - self._step_start_ticks) * self.dt
+        duration = self.step_duration_s
         mean_power = (energy_j - float(self._step_start_j[vehicle])) / duration if duration > 0.0 else 0.0
         return info_entries(
             float(self._power[vehicle]), mean_power, energy_j / SECONDS_PER_HOUR, float(battery.soc[vehicle]),
@@ -245,7 +255,7 @@ class EnergyMeter:
     def infos(self) -> list[dict[str, float | bool]]:
         """:meth:`info` for every vehicle, in order."""
         battery = self.battery
-        duration = (self.ticks - self._step_start_ticks) * self.dt
+        duration = self.step_duration_s
         columns = zip(
             self._power.tolist(), self._energy_j.tolist(), self._step_start_j.tolist(), battery.soc.tolist(),
             battery.voltage.tolist(), battery.current.tolist(), battery.depleted.tolist(),

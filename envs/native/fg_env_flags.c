@@ -71,3 +71,53 @@ done:
     if (failed) return NULL;
     return PyLong_FromSsize_t(count);
 }
+
+/* step_ends(decided, success, time_s, limit_s, ends) -> (decided, terminated, truncated), the counts
+ *
+ * The ends of the envs their batch decided (envs/vector_core.py, episode_outcome's rule without a vehicle
+ * outcome): terminated by success, else truncated once the env's clock reached limit_s; an env not decided neither.
+ * decided, success: (M,) bool; time_s: (M,) float64, s since each env's reset; ends: (3, M) C-contiguous bool,
+ * written: terminated, truncated, ended (either). */
+PyObject *fg_step_ends(PyObject *Py_UNUSED(module), PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 5) {
+        PyErr_SetString(PyExc_TypeError, "step_ends(decided, success, time_s, limit_s, ends)");
+        return NULL;
+    }
+    double limit_s = PyFloat_AsDouble(args[3]);
+    if (limit_s == -1.0 && PyErr_Occurred()) return NULL;
+    Py_buffer views[4];
+    int held = 0, failed = 1;
+    Py_ssize_t envs = 0, decided_count = 0, terminated_count = 0, truncated_count = 0;
+    if (PyObject_GetBuffer(args[4], &views[0], PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE | PyBUF_FORMAT)) return NULL;
+    held = 1;
+    const char *code = views[0].format == NULL ? "" : views[0].format;
+    if (views[0].ndim != 2 || views[0].shape[0] != 3 || views[0].itemsize != 1 || strcmp(code, "?") != 0) {
+        PyErr_SetString(PyExc_TypeError, "ends must be a writable (3, M) C-contiguous bool array");
+        goto done;
+    }
+    envs = views[0].shape[1];
+    if (fg_get_vector(args[0], envs, 1, "?", PyBUF_C_CONTIGUOUS, "decided", &views[1])) goto done;
+    held = 2;
+    if (fg_get_vector(args[1], envs, 1, "?", PyBUF_C_CONTIGUOUS, "success", &views[2])) goto done;
+    held = 3;
+    if (fg_get_doubles(args[2], envs, "time_s", &views[3])) goto done;
+    held = 4;
+    const unsigned char *decided = views[1].buf, *success = views[2].buf;
+    const double *time_s = views[3].buf;
+    unsigned char *terminated = views[0].buf, *truncated = terminated + envs, *ended = truncated + envs;
+    for (Py_ssize_t e = 0; e < envs; ++e) {
+        int judged = decided[e] != 0, done_by_success = judged && success[e] != 0;
+        int out_of_time = judged && !done_by_success && time_s[e] >= limit_s;
+        terminated[e] = (unsigned char)done_by_success;
+        truncated[e] = (unsigned char)out_of_time;
+        ended[e] = (unsigned char)(done_by_success || out_of_time);
+        decided_count += judged;
+        terminated_count += done_by_success;
+        truncated_count += out_of_time;
+    }
+    failed = 0;
+done:
+    for (int k = 0; k < held; ++k) PyBuffer_Release(&views[k]);
+    if (failed) return NULL;
+    return Py_BuildValue("(nnn)", decided_count, terminated_count, truncated_count);
+}

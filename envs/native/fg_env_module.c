@@ -27,6 +27,12 @@ static PyMethodDef module_methods[] = {
     {"vehicle_flags", (PyCFunction)(void (*)(void))fg_vehicle_flags, METH_FASTCALL,
      "vehicle_flags(packed, low, high, status, depleted, crashed_bit, flagged) -> int: each env flagged when one of "
      "its vehicles crashed, ran its battery empty or left its arena box; returns how many are."},
+    {"step_ends", (PyCFunction)(void (*)(void))fg_step_ends, METH_FASTCALL,
+     "step_ends(decided, success, time_s, limit_s, ends) -> (decided, terminated, truncated): the decided envs' "
+     "terminations (success) and truncations (the clock at limit_s) into the rows of ends, and how many of each."},
+    {"meter_columns", (PyCFunction)(void (*)(void))fg_meter_columns, METH_FASTCALL,
+     "meter_columns(values, depleted_out, power, energy_j, start_j, duration_s, soc, voltage, current, depleted): "
+     "the energy info entries of every vehicle, the meter's arithmetic, into the rows of values and depleted_out."},
     {NULL, NULL, 0, NULL},
 };
 

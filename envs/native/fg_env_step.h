@@ -1,4 +1,4 @@
-/* The envs' per-step arithmetic in C, one CPython extension module (_env_step) in five parts:
+/* The envs' per-step arithmetic in C, one CPython extension module (_env_step) in six parts:
  *
  *   fg_env_actions.c       ActionWriter: normalised actions checked and written into firmware uplink packets;
  *   fg_env_observations.c  ObservationWriter and FormationWriter: packed vehicle states into float32
@@ -7,7 +7,9 @@
  *                          (the single-UAV task verdicts of envs/single/task.py, for a vector env's M envs);
  *                          hold_verdicts: the hover batch's whole verdict on those terms;
  *   fg_env_flags.c         vehicle_flags: the envs of a vector env with a vehicle crashed, out of its battery or
- *                          out of its arena (the vector core's outcome screen, envs/vector_core.py);
+ *                          out of its arena (the vector core's outcome screen, envs/vector_core.py); step_ends:
+ *                          which of the envs their batch decided terminated or were truncated;
+ *   fg_env_infos.c         meter_columns: the energy entries of a vector env's info, every vehicle's;
  *   fg_env_buffers.c       the buffer-protocol helpers they use.
  *
  * Each type's methods take NumPy arrays through the buffer protocol, so an env step crosses into C once
@@ -34,10 +36,12 @@ extern PyType_Spec fg_action_writer_spec;
 extern PyType_Spec fg_observation_writer_spec;
 extern PyType_Spec fg_formation_writer_spec;
 /* The module's functions (METH_FASTCALL): fg_env_tracking.c tracking_terms and hold_verdicts, fg_env_flags.c
- * vehicle_flags. */
+ * vehicle_flags and step_ends, fg_env_infos.c meter_columns. */
 PyObject *fg_tracking_terms(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 PyObject *fg_hold_verdicts(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 PyObject *fg_vehicle_flags(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
+PyObject *fg_step_ends(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
+PyObject *fg_meter_columns(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 
 /* A copy of exactly `count` doubles from a C-contiguous float64 buffer in fresh PyMem memory (NULL and a
  * ValueError naming `name` otherwise). */

@@ -28,6 +28,7 @@ from gymnasium.vector import AutoresetMode
 
 from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.energy.meter import INFO_KEYS
+from formation_gym.envs.native._env_step import meter_columns
 from formation_gym.envs.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.single.env import SingleUAVEnv
@@ -155,11 +156,13 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         ``tracking``: each env's tracking error, m."""
         core, count = self.core, self.num_envs
         meter = core.stack.meter
-        # The meter's own arrays copied (it updates them in place); mean power and energy are computed afresh.
-        infos: dict[str, Any] = dict(zip(INFO_KEYS, (
-            meter.power_w.copy(), meter.mean_power_w, meter.energy_wh, meter.soc.copy(), meter.voltage_v.copy(),
-            meter.current_a.copy(), meter.depleted.copy(),
-        )))
+        # Fresh copies of the meter's entries (it updates its arrays in place), the arithmetic of its properties.
+        values, depleted = np.empty((6, count)), np.empty(count, dtype=bool)
+        meter_columns(
+            values, depleted, meter.power_w, meter.energy_j, meter.step_start_j, meter.step_duration_s, meter.soc,
+            meter.voltage_v, meter.current_a, meter.depleted,
+        )
+        infos: dict[str, Any] = dict(zip(INFO_KEYS, (*values, depleted)))
         collisions = self._no_collisions.copy()  # () for each env (immutable, so shared)
         outcome = np.empty(count, dtype=object)
         completion = np.empty(count, dtype=object)

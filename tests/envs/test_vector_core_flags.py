@@ -1,6 +1,6 @@
-"""The vector core's outcome screen in C (envs/native vehicle_flags): each env flagged exactly when one of its
-vehicles is by the single core's rule (envs/core.py any_flagged: crashed, battery depleted or outside its arena box,
-NaN outside)."""
+"""The vector core's outcome screen and ends in C (envs/native vehicle_flags, step_ends): each env flagged exactly
+when one of its vehicles is by the single core's rule (envs/core.py any_flagged: crashed, battery depleted or outside
+its arena box, NaN outside), and each decided env terminated or truncated by episode_outcome's rule."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.core import any_flagged
-from formation_gym.envs.native._env_step import vehicle_flags
+from formation_gym.envs.native._env_step import step_ends, vehicle_flags
 from formation_gym.envs.outcome import CRASHED_BIT
 from formation_gym.envs.world.states import PACKED_WIDTH
 
@@ -48,3 +48,29 @@ def test_the_screen_refuses_arrays_of_another_layout():
         vehicle_flags(packed, box, box, status, depleted, CRASHED_BIT, np.zeros(3, dtype=bool))
     with pytest.raises(TypeError, match="low"):
         vehicle_flags(packed, box[:3], box, status, depleted, CRASHED_BIT, np.zeros(4, dtype=bool))
+
+
+def test_the_ends_of_the_decided_envs_follow_the_single_cores_rule():
+    rng = np.random.default_rng(11)
+    count, limit_s = 200, 9.96
+    decided, success = rng.uniform(size=count) < 0.8, rng.uniform(size=count) < 0.2
+    time_s = rng.choice([0.5, limit_s - 1e-9, limit_s, 10.0, np.nan], size=count)
+    ends = np.ones((3, count), dtype=bool)
+    counts = step_ends(decided, success, time_s, limit_s, ends)
+    terminated, truncated, ended = ends
+    for env in range(count):  # episode_outcome without a vehicle outcome: success first, else the clock
+        assert terminated[env] == (decided[env] and success[env]), f"env {env}"
+        assert truncated[env] == (decided[env] and not success[env] and time_s[env] >= limit_s), f"env {env}"
+        assert ended[env] == (terminated[env] or truncated[env]), f"env {env}"
+    assert counts == (decided.sum(), terminated.sum(), truncated.sum())
+    assert terminated.any() and truncated.any() and not ended.all()  # the draw has every kind
+
+
+def test_the_ends_refuse_arrays_of_another_layout():
+    flags, time_s = np.zeros(4, dtype=bool), np.zeros(4)
+    with pytest.raises(TypeError, match="ends"):
+        step_ends(flags, flags, time_s, 1.0, np.zeros((2, 4), dtype=bool))
+    with pytest.raises(TypeError, match="success"):
+        step_ends(flags, flags[:3], time_s, 1.0, np.zeros((3, 4), dtype=bool))
+    with pytest.raises(TypeError, match="time_s"):
+        step_ends(flags, flags, time_s.astype(np.float32), 1.0, np.zeros((3, 4), dtype=bool))
