@@ -11,7 +11,8 @@ made with the same arguments and seed.
 Gymnasium 1.x semantics: ``reset(seed=s)`` seeds env i with ``s + i`` (a list
 seeds each env), observations, rewards, terminations and truncations are
 arrays over the envs, and ``info`` is in the vector layout (``info[key]`` an
-array over the envs, ``info["_" + key]`` a mask of the envs that carry it).
+array over the envs, ``info["_" + key]`` a mask of the envs that carry it: every env carries every key, so
+the masks are one read-only array of True).
 Autoreset: ``autoreset_mode`` NEXT_STEP (Gymnasium's default: the step after an
 env's episode ended returns its reset observation, reward 0, and ignores its
 action) or SAME_STEP (the ending step returns the reset observation, the last
@@ -86,6 +87,10 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         self._target_position = self._target_velocity = np.zeros((num_envs, 3))  # each env's target, world ENU m, m/s
         self._no_collisions = np.empty(num_envs, dtype=object)
         self._no_collisions.fill(())
+        every_env = np.ones(num_envs, dtype=bool)
+        every_env.setflags(write=False)
+        self._masks = dict.fromkeys(MASK_KEYS, every_env)
+        """Every ``info`` key's mask: every env carries every key (one read-only array, shared by every step)."""
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
     def reset(
@@ -185,7 +190,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
             core.time_s.copy(), collisions, grounded, verdicts.progress, tracking, verdicts.success, outcome,
             core.stack.status.astype(np.int64), completion,
         )))
-        infos.update(dict.fromkeys(MASK_KEYS, np.ones(count, dtype=bool)))  # every env carries every key
+        infos.update(self._masks)
         return infos
 
 

@@ -449,8 +449,8 @@ class World:
         """
         self.require_open("fly()")
         flown, bad_command, bad_observer, contacts, least = self._loop.run(ticks, None, self._noise(ticks))
-        if least is None:  # several vehicle groups: each one's
-            least = _read_only(self._separations.copy())
+        if least is None:  # several vehicle groups: each one's (groups of one vehicle: a shared array of inf)
+            least = self._single_separation if self.group_size == 1 else _read_only(self._separations.copy())
         self.time += flown * self.dt
         if contacts:
             seen = collision_events(contacts)
