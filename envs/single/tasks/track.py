@@ -26,38 +26,49 @@ class TrackBatch(TaskBatch):
     within the final radius (its own task then finds the completion tick in the trace).
 
     The reference is a pure function of the (clipped) time, and every env's clock reads the same sums of the
-    step: its points are kept by time, at most one per agent step of the reference's duration.
+    step: its points are kept by time, at most one per agent step of the reference's duration, in tables that
+    one index per env reads.
     """
 
     def __init__(self, tasks: Sequence[TrackTask]) -> None:
         super().__init__(tasks)
         first = tasks[0]
         self._function, self._duration_s = first.function, first.duration_s
-        self._points: dict[float, list[float]] = {}  # clipped time -> position, velocity, yaw
+        self._rows: dict[float, int] = {}  # clipped time -> its row of the tables
+        self._positions, self._velocities, self._yaws = np.empty((0, 3)), np.empty((0, 3)), np.empty(0)
 
-    def _reference(self, time_s: np.ndarray) -> np.ndarray:
-        """(K, 7) the reference at each of (K,) times, s since reset: position m, velocity m/s (world ENU), yaw rad."""
-        points, duration_s = self._points, self._duration_s
-        clipped = [min(time, duration_s) for time in time_s.tolist()]  # as TrackTask clips it
-        for time in clipped:
-            if time not in points:
-                point = self._function(time)
-                points[time] = [*point.position.tolist(), *point.velocity.tolist(), point.yaw]
-        return np.array([points[time] for time in clipped]).reshape(len(clipped), 7)
+    def _reference(self, time_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference at each of (K,) times, s since reset: (K, 3) positions m, (K, 3) velocities m/s (world
+        ENU), (K,) yaws rad, each C-contiguous."""
+        clipped = np.minimum(time_s, self._duration_s).tolist()  # as TrackTask clips it (min(time, duration))
+        try:
+            index = np.array([self._rows[time] for time in clipped], dtype=np.intp)
+        except KeyError:  # times not seen before: their points join the tables
+            self._add_points(clipped)
+            index = np.array([self._rows[time] for time in clipped], dtype=np.intp)
+        return self._positions.take(index, axis=0), self._velocities.take(index, axis=0), self._yaws.take(index)
+
+    def _add_points(self, times: list[float]) -> None:
+        """The reference points of the ``times`` not in the tables yet, appended to them."""
+        new = [time for time in dict.fromkeys(times) if time not in self._rows]
+        points = [self._function(time) for time in new]
+        for time in new:
+            self._rows[time] = len(self._rows)
+        self._positions = np.concatenate([self._positions, [point.position for point in points]])
+        self._velocities = np.concatenate([self._velocities, [point.velocity for point in points]])
+        self._yaws = np.concatenate([self._yaws, [point.yaw for point in points]])
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        reference = self._reference(time_s)
-        error, _, reward = tracking_terms(
-            packed, quiet, np.ascontiguousarray(reference[:, 0:3]), np.ascontiguousarray(reference[:, 6])
-        )
+        positions, _, yaws = self._reference(time_s)
+        error, _, reward = tracking_terms(packed, quiet, positions, yaws)
         decided = quiet & ~((time_s >= self._duration_s) & (error < FINAL_RADIUS_M))  # not complete, as evaluate tells
         progress = time_s / self._duration_s
         progress = np.where(decided, np.where(1.0 < progress, 1.0, progress), 0.0)
         return StepBatch.incomplete(reward, progress, error, decided)
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
-        reference = self._reference(time_s)
-        return np.ascontiguousarray(reference[:, 0:3]), np.ascontiguousarray(reference[:, 3:6])
+        positions, velocities, _ = self._reference(time_s)
+        return positions, velocities
 
 
 class TrackTask(SingleTask):
