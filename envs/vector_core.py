@@ -70,10 +70,16 @@ class VerdictBatch(Protocol):
     def restarted(self, envs: Sequence[int]) -> None:
         """The tasks of ``envs`` (indices) were just reset."""
 
+    def links_lost(self, time_s: np.ndarray, envs: np.ndarray) -> np.ndarray:
+        """(K, n) bool: whose radio uplinks are down among the vehicles of the (K,) ``envs`` (indices), each at its
+        env's time of ``time_s`` ((M,) s since reset), as each task's ``links_lost`` tells."""
+
 
 class OwnTaskJudging:
-    """The :meth:`VerdictBatch.judge` and :meth:`VerdictBatch.restarted` of a batch that keeps no task state: an
-    env the batch does not decide is judged by its own task's ``evaluate``.
+    """The :meth:`VerdictBatch.judge` and :meth:`VerdictBatch.restarted` of a batch whose undecided envs are judged
+    by their own tasks' ``evaluate``. A batch that keeps task state in arrays of its own hands an env's state to its
+    task before it judges itself and keeps it again after, and after a reset (:meth:`_give`, :meth:`_take`; this
+    base keeps none).
 
     Args:
         tasks: The M tasks, env by env.
@@ -87,10 +93,27 @@ class OwnTaskJudging:
         trace: TraceWindow | None,
     ) -> Any:
         """Env ``env``'s verdict on a step the batch did not decide: its own task's ``evaluate``."""
-        return self.tasks[env].evaluate(time_s, states, collisions, trace)
+        self._give(env)
+        verdict = self.tasks[env].evaluate(time_s, states, collisions, trace)
+        self._take(env)
+        return verdict
 
     def restarted(self, envs: Sequence[int]) -> None:
-        """The tasks of ``envs`` (indices) were just reset (nothing kept to take again)."""
+        """The tasks of ``envs`` (indices) were just reset: the batch keeps their state again."""
+        for env in envs:
+            self._take(env)
+
+    def links_lost(self, time_s: np.ndarray, envs: np.ndarray) -> np.ndarray:
+        """(K, n) bool: whose radio uplinks are down among the vehicles of ``envs``: each task's ``links_lost``."""
+        times = time_s.tolist()
+        lost = [self.tasks[env].links_lost(times[env]) for env in envs.tolist()]
+        return np.array(lost, dtype=bool).reshape(len(envs), self.tasks[0].num_agents)
+
+    def _give(self, env: int) -> None:
+        """Hand env ``env``'s task the state the batch keeps for it."""
+
+    def _take(self, env: int) -> None:
+        """Keep env ``env``'s task's state."""
 
 
 class VectorStep(NamedTuple):
@@ -202,11 +225,10 @@ class VectorCore(CoreSetup):
         """
         per_env = self.per_env
         live = np.repeat(active, per_env) if per_env > 1 else active  # (read only, but where links drop)
-        if self._lossy:  # tasks whose links can drop: ask each active env
+        if self._lossy:  # tasks whose links can drop: ask their batch about each active env
             live = live.copy()
-            times = self.time_s.tolist()
-            for env in active.nonzero()[0].tolist():
-                live[env * per_env : (env + 1) * per_env] = ~self.tasks[env].links_lost(times[env])
+            envs = active.nonzero()[0]
+            live.reshape(self.num_envs, per_env)[envs] = ~self.batch.links_lost(self.time_s, envs)
         pending = self._arm_pending
         if not np.count_nonzero(pending):  # the usual step: no env arms
             self.codec.command(actions, ArmRequest.KEEP, live)

@@ -78,20 +78,12 @@ class HoverBatch(TaskBatch):
         )
         return StepBatch.incomplete(reward, progress, error, decided)
 
-    def judge(
-        self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TickTrace | None
-    ) -> TaskStep:
+    def _give(self, env: int) -> None:
+        """Hand env ``env``'s task the hold state the batch keeps for it."""
         task = self.tasks[env]
         entry_s = float(self._entry_s[env])
         task._entry_s = None if math.isnan(entry_s) else entry_s
         task._last_time_s = float(self._last_time_s[env])
-        verdict = task.evaluate(time_s, states, collisions, trace)
-        self._take(env)
-        return verdict
-
-    def restarted(self, envs: Sequence[int]) -> None:
-        for env in envs:
-            self._take(env)
 
     def _take(self, env: int) -> None:
         """Keep env ``env``'s task's hold state."""

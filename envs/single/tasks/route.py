@@ -52,22 +52,33 @@ SUCCESS_BONUS = 5.0
 
 class RouteBatch(TaskBatch):
     """M alike route tasks judged at once. An env is decided unless its vehicle is within its next point's
-    acceptance radius (its own task then takes the point, and any after it, in order)."""
+    acceptance radius (its own task then takes the point, and any after it, in order).
+
+    The batch keeps the tasks' route state (next point, distance to it, landed) in arrays: a task gets it when it
+    judges itself (:meth:`judge`) and gives it back after, and after a reset (:meth:`restarted`); in between, the
+    task objects' own attributes are stale.
+    """
 
     def __init__(self, tasks: Sequence[RouteTask]) -> None:
         super().__init__(tasks)
-        first = tasks[0]
+        first, count = tasks[0], len(tasks)
         self._route, self._radii = first.route, first.radii
         self._last = len(first.route) - 1
         self._lands_at_home = first.lands_at_home
-        self._velocities = np.zeros((len(tasks), 3))
+        self._velocities = np.zeros((count, 3))
         self._velocities.setflags(write=False)
+        self._next_index = np.ones(count, dtype=np.intp)
+        """(M,) each task's next route point."""
+        self._distance = np.zeros(count)
+        """(M,) each task's distance to its next point at its last verdict, m."""
+        self._landed = np.zeros(count, dtype=bool)
+        """(M,) each task's vehicle had landed at its last verdict."""
+        self.restarted(range(count))
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
         steps = StepBatch.undecided(len(self.tasks))
         envs = quiet.nonzero()[0]
-        tasks = [self.tasks[env] for env in envs.tolist()]
-        following = np.array([task.next_index for task in tasks], dtype=np.intp)
+        following = self._next_index[envs]
         complete = following > self._last  # (a task stepped on past its success: its own evaluate judges it)
         if complete.any():
             following = np.minimum(following, self._last)
@@ -75,18 +86,29 @@ class RouteBatch(TaskBatch):
         # A quiet vehicle touched no ground, so has not landed (and so cannot take a landing point).
         reached = (target_distance <= self._radii[following]) & ~(self._lands_at_home & (following == self._last))
         moved = ~(reached | complete)
-        envs, tasks = envs[moved], [task for task, keep in zip(tasks, moved.tolist()) if keep]
-        following, target_distance = following[moved], target_distance[moved]
-        reward = 0.0 + (np.array([task._distance for task in tasks]) - target_distance)
+        envs, following, target_distance = envs[moved], following[moved], target_distance[moved]
+        reward = 0.0 + (self._distance[envs] - target_distance)
         steps.decide(envs, reward, (following - 1) / self._last, target_distance)
-        for task, value in zip(tasks, target_distance.tolist()):  # what evaluate leaves in a task taking no point
-            task._distance = value
-            task._landed = False
+        self._distance[envs] = target_distance  # what evaluate leaves in a task taking no point
+        self._landed[envs] = False
         return steps
 
+    def _give(self, env: int) -> None:
+        """Hand env ``env``'s task the route state the batch keeps for it."""
+        task = self.tasks[env]
+        task.next_index = int(self._next_index[env])
+        task._distance = float(self._distance[env])
+        task._landed = bool(self._landed[env])
+
+    def _take(self, env: int) -> None:
+        """Keep env ``env``'s task's route state."""
+        task = self.tasks[env]
+        self._next_index[env] = task.next_index
+        self._distance[env] = task._distance
+        self._landed[env] = task._landed
+
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
-        following = np.array([task.next_index for task in self.tasks], dtype=np.intp)
-        return self._route[np.minimum(following, self._last)], self._velocities
+        return self._route[np.minimum(self._next_index, self._last)], self._velocities
 
 
 class RouteTask(SingleTask):

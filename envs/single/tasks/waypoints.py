@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -83,17 +83,33 @@ def home_distance(x: Real, y: Real, sqrt: Callable[[Real], Real] = math.sqrt) ->
 class LinkLossBatch(RouteBatch):
     """M alike link-loss tasks judged at once: as their routes, then, once a task's link is lost, scored on the way
     home. An env the route batch decides took no route point (so its link did not drop this step) and has not
-    landed (so it did not succeed)."""
+    landed (so it did not succeed). The batch keeps whether each task's link is lost with its route state."""
+
+    def __init__(self, tasks: Sequence[LinkLossTask]) -> None:
+        self._lost = np.zeros(len(tasks), dtype=bool)
+        """(M,) each task's link was lost at its last verdict."""
+        super().__init__(tasks)
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
         steps = super().evaluate(time_s, packed, quiet)
         envs = steps.decided.nonzero()[0]
-        lost = np.array([self.tasks[env]._lost for env in envs.tolist()], dtype=bool)
+        lost = self._lost[envs]
         if lost.any():
             envs = envs[lost]
             steps.reward[envs] += 0.0  # as evaluate adds its (absent) success bonus
             steps.tracking_error_m[envs] = home_distance(packed[envs, 0], packed[envs, 1], np.sqrt)
         return steps
+
+    def links_lost(self, time_s: np.ndarray, envs: np.ndarray) -> np.ndarray:
+        return self._lost[envs, np.newaxis]  # (each task's links_lost: down once lost)
+
+    def _give(self, env: int) -> None:
+        super()._give(env)
+        self.tasks[env]._lost = bool(self._lost[env])
+
+    def _take(self, env: int) -> None:
+        super()._take(env)
+        self._lost[env] = self.tasks[env]._lost
 
 
 class LinkLossTask(RouteTask):

@@ -104,7 +104,8 @@ def _agree(batch: TaskBatch, verdicts: StepBatch, twin, env: int, time_s: float,
 def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float = 0.0) -> int:
     """Step twin sets of ``COUNT`` tasks: one through its batch (and each undecided env through its own task),
     one env by env, the vehicles about ``centres_of`` the tasks by ``spreads`` (m, one a step); their verdicts must
-    agree bit for bit at every step (so the batch leaves its tasks as their own evaluate does), and their targets.
+    agree bit for bit at every step (so the batch leaves its tasks as their own evaluate does), and their targets
+    and lost links.
     Returns how many env-steps the batch decided."""
     batched, single = [make() for _ in range(COUNT)], [make() for _ in range(COUNT)]
     for env in range(COUNT):
@@ -125,10 +126,12 @@ def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float =
         for env in range(COUNT):
             _agree(batch, verdicts, single[env], env, float(time_s[env]), packed)
         positions, velocities = batch.targets(time_s, VehicleStates.adopt(0.0, packed))
+        lost = batch.links_lost(time_s, np.arange(COUNT))
         for env in range(COUNT):
             target = single[env].target(float(time_s[env]), VehicleStates.adopt(0.0, packed[env : env + 1]))
             np.testing.assert_array_equal(_bits(positions[env]), _bits(target.position))
             np.testing.assert_array_equal(_bits(velocities[env]), _bits(target.velocity))
+            np.testing.assert_array_equal(lost[env], single[env].links_lost(float(time_s[env])))
     return decided
 
 

@@ -31,6 +31,7 @@ def _actions(rng: np.random.Generator, count: int, size: int) -> np.ndarray:
     ("formation_gym/Track-v0", {"reference": "spiral"}),
     ("formation_gym/Waypoints-v0", {"action_type": "trajectory"}),
     ("formation_gym/Obstacles-v0", {"field": "thesis_jitter"}),
+    ("formation_gym/ReturnToHome-v0", {"backend": "analytic"}),
 ])
 def test_each_env_flies_as_the_single_env_with_its_seed(env_id, kwargs, mode):
     _assert_each_env_flies_as_its_single_env(env_id, kwargs, mode)
