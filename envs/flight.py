@@ -112,9 +112,12 @@ class FlightStack:
         if self.world.num_groups > 1:  # each vehicle group's energy accounted as by a meter of the group alone
             meter = self.meter.group_kernel_meter(self.world.group_size)
         meter_address = ctypes.addressof(meter)
+        # Each hook's context is what owns the memory its C struct points into, so the world keeps it alive with
+        # the hook (a world kept after its stack is dropped flies on safely).
         self.world.attach(
-            (function_address(load_firmware(), "fg_step_rows"), batch, ctypes.addressof(batch), self.controller.rotor_speeds),
-            (function_address(load_energy_kernel(), "fge_meter_tick"), meter, meter_address),
+            (function_address(load_firmware(), "fg_step_rows"), self.controller, ctypes.addressof(batch),
+             self.controller.rotor_speeds),
+            (function_address(load_energy_kernel(), "fge_meter_tick"), (self.meter, meter), meter_address),
             self._trace_buffers(),
             self.estimator.hook if self.estimator is not None else None,
         )

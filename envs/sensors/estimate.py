@@ -132,8 +132,9 @@ class NoisyEstimator:
     @property
     def hook(self) -> tuple[int, object, int, np.ndarray]:
         """``(function, context, context address, estimate rows)`` for :meth:`World.attach
-        <formation_gym.envs.world.World.attach>`'s ``estimator``."""
-        return function_address(self._kernel, "fgs_estimate"), self.bank, ctypes.addressof(self.bank), self.estimates
+        <formation_gym.envs.world.World.attach>`'s ``estimator``; the context is the estimator, which owns the bank
+        and every buffer it points into."""
+        return function_address(self._kernel, "fgs_estimate"), self, ctypes.addressof(self.bank), self.estimates
 
     def reset(self, seeds: Sequence[int] | np.ndarray) -> None:
         """New episode for every vehicle: vehicle i's stream seeded with ``seeds[i]`` (N integers in [0, 2**64)), its

@@ -417,7 +417,9 @@ class World:
         each tick on the packed states (or on the estimate rows) and writes the (N, 4) rotor speed ``commands`` the
         tick flies; ``estimator = (function, context, context address, estimates)`` runs before the controller and
         writes the (N, 24) estimate rows it reads; ``observer = (function, context, context address)`` runs after
-        each tick on the packed states (C functions, see :mod:`~formation_gym.envs.world.tick_loop`);
+        each tick on the packed states (C functions, see :mod:`~formation_gym.envs.world.tick_loop`). Each
+        ``context`` is kept alive while its hook is attached: it must own every buffer that the C struct at the
+        context address points into (the hook's owner, not only the struct);
         ``trace = (rows, tally, tallies)`` records each tick of a run
         (:meth:`TickLoop.set_trace <formation_gym.envs.world.tick_loop.TickLoop.set_trace>`). None leaves a hook as
         it is.
