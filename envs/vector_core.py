@@ -11,9 +11,10 @@ agent step of all M is one action write, one call into the C tick loop for
 every vehicle of every env, and one observation build. The outcome screen of
 every vehicle is one C call (``envs/native`` ``vehicle_flags``); the task
 verdicts are the task kind's batch's (:class:`VerdictBatch`), one pass over
-arrays for the envs to which nothing happened (no contact event, no vehicle
-outcome); only the others, and those the batch leaves undecided, are judged env
-by env by their own tasks.
+arrays for the envs to which nothing happened (no contact event, or only gentle
+ground contacts for a batch whose verdicts ignore them; no vehicle outcome);
+only the others, and those the batch leaves undecided, are judged env by env by
+their own tasks.
 
 The termination policy is :class:`~formation_gym.envs.core.FlightCore`'s, per env.
 """
@@ -30,7 +31,7 @@ from formation_gym.envs.core import (
     horizon_steps, vehicle_outcomes,
 )
 from formation_gym.envs.native._env_step import step_ends, vehicle_flags
-from formation_gym.envs.outcome import CRASHED_BIT, Outcome
+from formation_gym.envs.outcome import CRASHED_BIT, Outcome, is_collision
 from formation_gym.envs.task import Task, Verdict
 from formation_gym.envs.tick_trace import TraceWindow
 from formation_gym.envs.world import AeroEffect, CollisionEvent, CollisionKind, VehicleStates
@@ -55,7 +56,15 @@ class BatchVerdicts(Protocol):
 
 class VerdictBatch(Protocol):
     """How the M tasks are judged at once (for the single-UAV kinds, a
-    :class:`~formation_gym.envs.single.task.TaskBatch`)."""
+    :class:`~formation_gym.envs.single.task.TaskBatch`).
+
+    Attributes:
+        ignores_gentle_ground_contacts: The verdicts the batch decides are the same with or without gentle ground
+            contacts (touching or resting on the ground no faster than the crash speed: not a collision), so an env
+            whose only contacts are such is handed to it as one without any.
+    """
+
+    ignores_gentle_ground_contacts: bool
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> BatchVerdicts:
         """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) it can
@@ -84,6 +93,8 @@ class OwnTaskJudging:
     Args:
         tasks: The M tasks, env by env.
     """
+
+    ignores_gentle_ground_contacts = False
 
     def __init__(self, tasks: Sequence[Task]) -> None:
         self.tasks = list(tasks)
@@ -129,6 +140,8 @@ class VectorStep(NamedTuple):
         outcomes: Each env's episode outcome (None while it runs).
         results: The full result of each env judged on its own (a contact event, a vehicle outcome, or
             undecided by the batch), by env; the others' are their arrays' entries.
+        grounded: The envs the batch decided although their vehicles touched the ground, gently
+            (:attr:`VerdictBatch.ignores_gentle_ground_contacts`): they were on the ground this step.
     """
 
     verdicts: BatchVerdicts
@@ -138,6 +151,7 @@ class VectorStep(NamedTuple):
     ended_count: int
     outcomes: list[Outcome | None]
     results: dict[int, StepResult]
+    grounded: list[int]
 
 
 class VectorCore(CoreSetup):
@@ -259,12 +273,18 @@ class VectorCore(CoreSetup):
         by_env: dict[int, list[CollisionEvent]] = {}
         for event in collisions:
             by_env.setdefault(event.vehicle // per_env, []).append(event)
+        grounded: list[int] = []
         if every_env and not flagged_envs and not by_env:
             quiet = self._every_env
         else:
             quiet = active & ~flagged
             if by_env:
-                quiet[list(by_env)] = False
+                touched = list(by_env)
+                if self.batch.ignores_gentle_ground_contacts:  # an env touching the ground gently stays quiet
+                    gentle = [not any(is_collision(event) for event in by_env[env]) for env in touched]
+                    grounded = [env for env, kept in zip(touched, gentle) if kept and quiet[env]]
+                    touched = [env for env, kept in zip(touched, gentle) if not kept]
+                quiet[touched] = False
         verdicts = self.batch.evaluate(time_s, packed, quiet)
         # An env with no vehicle outcome: episode_outcome's rule, success else the time limit (one C pass).
         decided = verdicts.decided
@@ -288,7 +308,8 @@ class VectorCore(CoreSetup):
                 outcomes[env], terminated[env], truncated[env] = result.outcome, result.terminated, result.truncated
                 ended[env] = result.terminated or result.truncated
                 ended_count += bool(ended[env])
-        return VectorStep(verdicts, terminated, truncated, ended, ended_count, outcomes, results)
+        grounded = [env for env in grounded if env not in results]  # (an env the batch left judged itself)
+        return VectorStep(verdicts, terminated, truncated, ended, ended_count, outcomes, results, grounded)
 
     def _judge(
         self, env: int, events: Sequence[CollisionEvent], flagged: bool, status: list[int], depleted: list[bool],

@@ -179,6 +179,7 @@ class SingleUAVVectorEnv(NativeVectorEnv):
                 if events:
                     collisions[env] = tuple(collision_info(event) for event in events if is_collision(event))
                     grounded[env] = on_ground(events, 0)
+            grounded[step.grounded] = True  # the envs the batch decided on the ground (no collision among their contacts)
             for env in step.ended.nonzero()[0].tolist() if step.ended_count else ():
                 ending = step.outcomes[env]
                 outcome[env] = ending.value

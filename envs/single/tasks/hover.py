@@ -53,7 +53,10 @@ class HoverBatch(TaskBatch):
 
     The batch keeps each task's hold state (the entry time and the time of its last verdict) in two arrays,
     which a decided step updates at once; a task gets its state only when it judges itself (:meth:`judge`).
+    A hover task's verdict does not read its contacts, so gentle ground contacts leave an env to the batch.
     """
+
+    ignores_gentle_ground_contacts = True
 
     def __init__(self, tasks: Sequence[HoverTask]) -> None:
         super().__init__(tasks)

@@ -27,8 +27,11 @@ class TrackBatch(TaskBatch):
 
     The reference is a pure function of the (clipped) time, and every env's clock reads the same sums of the
     step: its points are kept by time, at most one per agent step of the reference's duration, in tables that
-    one index per env reads.
+    one index per env reads. A track task's verdict does not read its contacts, so gentle ground contacts leave an
+    env to the batch.
     """
+
+    ignores_gentle_ground_contacts = True
 
     def __init__(self, tasks: Sequence[TrackTask]) -> None:
         super().__init__(tasks)

@@ -17,7 +17,6 @@ from formation_gym.errors import ConfigError, NonFiniteInputError
 
 #: Short episodes, so that autoresets happen within the test.
 SHORT = {"time_limit_s": 0.6}
-NUMBERS = ("time_s", "power_w", "mean_power_w", "energy_wh", "soc", "progress", "tracking_error_m", "firmware_status")
 
 
 def _actions(rng: np.random.Generator, count: int, size: int) -> np.ndarray:
@@ -77,9 +76,9 @@ def _assert_each_env_flies_as_its_single_env(
                     continue
                 observation, reward, terminated, truncated, info = single.step(action[index])
                 assert (rewards[index], terminations[index], truncations[index]) == (reward, terminated, truncated)
-                for key in NUMBERS:
-                    assert infos[key][index] == info[key], key
-                assert infos["outcome"][index] == info["outcome"] and infos["collisions"][index] == info["collisions"]
+                assert set(info) <= set(infos)
+                for key, value in info.items():  # every entry, on_ground and the contacts' collisions included
+                    assert infos[key][index] == value, key
                 if terminated or truncated:
                     outcomes.append(info["outcome"])
                     if mode is AutoresetMode.NEXT_STEP:
