@@ -67,8 +67,9 @@ class VerdictBatch(Protocol):
     ignores_gentle_ground_contacts: bool
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> BatchVerdicts:
-        """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) it can
-        decide, at ``time_s`` ((M,) s since each env's reset), from the stack's packed vehicle states (M n, 24)."""
+        """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no contact event but the gentle ground contacts
+        the batch ignores, no vehicle outcome) it can decide, at ``time_s`` ((M,) s since each env's reset), from the
+        stack's packed vehicle states (M n, 24)."""
 
     def judge(
         self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TraceWindow
@@ -138,8 +139,8 @@ class VectorStep(NamedTuple):
         ended: (M,) bool: terminated or truncated.
         ended_count: How many envs ended.
         outcomes: Each env's episode outcome (None while it runs).
-        results: The full result of each env judged on its own (a contact event, a vehicle outcome, or
-            undecided by the batch), by env; the others' are their arrays' entries.
+        results: The full result of each env judged on its own (a contact event the batch does not ignore, a vehicle
+            outcome, or undecided by the batch), by env; the others' are their arrays' entries.
         grounded: The envs the batch decided although their vehicles touched the ground, gently
             (:attr:`VerdictBatch.ignores_gentle_ground_contacts`): they were on the ground this step.
     """

@@ -197,9 +197,10 @@ class TaskBatch(OwnTaskJudging):
     """
 
     def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        """The verdicts of envs of ``quiet`` ((M,) bool: stepped, no contact event, no vehicle outcome) after an
-        agent step, at ``time_s`` ((M,) s since each env's reset), from ``packed`` ((M, 24) each env's vehicle
-        state row at the step's end, as ``VehicleStates.packed``)."""
+        """The verdicts of envs of ``quiet`` ((M,) bool: stepped, no contact event but gentle ground contacts if
+        :attr:`ignores_gentle_ground_contacts`, no vehicle outcome) after an agent step, at ``time_s`` ((M,) s
+        since each env's reset), from ``packed`` ((M, 24) each env's vehicle state row at the step's end, as
+        ``VehicleStates.packed``)."""
         return StepBatch.undecided(len(self.tasks))
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:
