@@ -11,10 +11,9 @@ agent step of all M is one action write, one call into the C tick loop for
 every vehicle of every env, and one observation build. The outcome screen of
 every vehicle is one C call (``envs/native`` ``vehicle_flags``); the task
 verdicts are the task kind's batch's (:class:`VerdictBatch`), one pass over
-arrays for the envs to which nothing happened (no contact event, or only gentle
-ground contacts for a batch whose verdicts ignore them; no vehicle outcome);
-only the others, and those the batch leaves undecided, are judged env by env by
-their own tasks.
+arrays for the envs to which nothing happened (no contact event but gentle
+ground contacts, no vehicle outcome); only the others, and those the batch
+leaves undecided, are judged env by env by their own tasks.
 
 The termination policy is :class:`~formation_gym.envs.core.FlightCore`'s, per env.
 """
@@ -56,20 +55,14 @@ class BatchVerdicts(Protocol):
 
 class VerdictBatch(Protocol):
     """How the M tasks are judged at once (for the single-UAV kinds, a
-    :class:`~formation_gym.envs.single.task.TaskBatch`).
+    :class:`~formation_gym.envs.single.task.TaskBatch`)."""
 
-    Attributes:
-        ignores_gentle_ground_contacts: The verdicts the batch decides are the same with or without gentle ground
-            contacts (touching or resting on the ground no faster than the crash speed: not a collision), so an env
-            whose only contacts are such is handed to it as one without any.
-    """
-
-    ignores_gentle_ground_contacts: bool
-
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> BatchVerdicts:
-        """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no contact event but the gentle ground contacts
-        the batch ignores, no vehicle outcome) it can decide, at ``time_s`` ((M,) s since each env's reset), from the
-        stack's packed vehicle states (M n, 24)."""
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> BatchVerdicts:
+        """The verdicts of the envs of ``quiet`` ((M,) bool: stepped, no vehicle outcome, no contact event but gentle
+        ground contacts) it can decide, at ``time_s`` ((M,) s since each env's reset), from the stack's packed
+        vehicle states (M n, 24). ``grounded`` ((M,) bool) marks the quiet envs whose vehicles touched the ground
+        this step, gently (touching or resting on it no faster than the crash speed: not a collision); a batch
+        whose verdict would read those contacts leaves such an env undecided."""
 
     def judge(
         self, env: int, time_s: float, states: VehicleStates, collisions: tuple[CollisionEvent, ...], trace: TraceWindow
@@ -94,8 +87,6 @@ class OwnTaskJudging:
     Args:
         tasks: The M tasks, env by env.
     """
-
-    ignores_gentle_ground_contacts = False
 
     def __init__(self, tasks: Sequence[Task]) -> None:
         self.tasks = list(tasks)
@@ -141,8 +132,8 @@ class VectorStep(NamedTuple):
         outcomes: Each env's episode outcome (None while it runs).
         results: The full result of each env judged on its own (a contact event the batch does not ignore, a vehicle
             outcome, or undecided by the batch), by env; the others' are their arrays' entries.
-        grounded: The envs the batch decided although their vehicles touched the ground, gently
-            (:attr:`VerdictBatch.ignores_gentle_ground_contacts`): they were on the ground this step.
+        grounded: The envs the batch decided although their vehicles touched the ground, gently (see
+            :meth:`VerdictBatch.evaluate`): they were on the ground this step.
     """
 
     verdicts: BatchVerdicts
@@ -192,6 +183,8 @@ class VectorCore(CoreSetup):
         self._arm_pending = np.ones(self.num_envs, dtype=bool)
         self._every_env = np.ones(self.num_envs, dtype=bool)  # (the quiet envs of a step on which nothing happened)
         self._every_env.setflags(write=False)
+        self._no_env = np.zeros(self.num_envs, dtype=bool)  # (the grounded envs of a step without ground contacts)
+        self._no_env.setflags(write=False)
         self._low = np.full((self.num_vehicles, 3), -np.inf)  # each vehicle's arena limits (its env's), world ENU m
         self._high = np.full((self.num_vehicles, 3), np.inf)
         self._windows = [TraceWindow(self.stack.trace, e * per_env, per_env) for e in range(self.num_envs)]
@@ -275,18 +268,20 @@ class VectorCore(CoreSetup):
         for event in collisions:
             by_env.setdefault(event.vehicle // per_env, []).append(event)
         grounded: list[int] = []
+        on_ground = self._no_env
         if every_env and not flagged_envs and not by_env:
             quiet = self._every_env
         else:
             quiet = active & ~flagged
-            if by_env:
+            if by_env:  # an env whose only contacts are gentle ground contacts stays quiet, marked grounded
                 touched = list(by_env)
-                if self.batch.ignores_gentle_ground_contacts:  # an env touching the ground gently stays quiet
-                    gentle = [not any(is_collision(event) for event in by_env[env]) for env in touched]
-                    grounded = [env for env, kept in zip(touched, gentle) if kept and quiet[env]]
-                    touched = [env for env, kept in zip(touched, gentle) if not kept]
-                quiet[touched] = False
-        verdicts = self.batch.evaluate(time_s, packed, quiet)
+                gentle = [not any(is_collision(event) for event in by_env[env]) for env in touched]
+                grounded = [env for env, kept in zip(touched, gentle) if kept and quiet[env]]
+                quiet[[env for env, kept in zip(touched, gentle) if not kept]] = False
+                if grounded:
+                    on_ground = np.zeros(count, dtype=bool)
+                    on_ground[grounded] = True
+        verdicts = self.batch.evaluate(time_s, packed, quiet, on_ground)
         # An env with no vehicle outcome: episode_outcome's rule, success else the time limit (one C pass).
         decided = verdicts.decided
         ends = np.empty((3, count), dtype=bool)

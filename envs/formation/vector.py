@@ -95,7 +95,7 @@ class TeamBatch(OwnTaskJudging):
         tasks: The M tasks, env by env.
     """
 
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> TeamVerdicts:
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> TeamVerdicts:
         return TeamVerdicts(len(time_s))
 
 

@@ -196,11 +196,11 @@ class TaskBatch(OwnTaskJudging):
         tasks: The M tasks, env by env.
     """
 
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        """The verdicts of envs of ``quiet`` ((M,) bool: stepped, no contact event but gentle ground contacts if
-        :attr:`ignores_gentle_ground_contacts`, no vehicle outcome) after an agent step, at ``time_s`` ((M,) s
-        since each env's reset), from ``packed`` ((M, 24) each env's vehicle state row at the step's end, as
-        ``VehicleStates.packed``)."""
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> StepBatch:
+        """The verdicts of envs of ``quiet`` ((M,) bool: stepped, no vehicle outcome, no contact event but gentle
+        ground contacts, marked in ``grounded``, (M,) bool) after an agent step, at ``time_s`` ((M,) s since each
+        env's reset), from ``packed`` ((M, 24) each env's vehicle state row at the step's end, as
+        ``VehicleStates.packed``); see :meth:`~formation_gym.envs.vector_core.VerdictBatch.evaluate`."""
         return StepBatch.undecided(len(self.tasks))
 
     def targets(self, time_s: np.ndarray, states: VehicleStates) -> tuple[np.ndarray, np.ndarray]:

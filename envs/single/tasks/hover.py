@@ -56,8 +56,6 @@ class HoverBatch(TaskBatch):
     A hover task's verdict does not read its contacts, so gentle ground contacts leave an env to the batch.
     """
 
-    ignores_gentle_ground_contacts = True
-
     def __init__(self, tasks: Sequence[HoverTask]) -> None:
         super().__init__(tasks)
         first, count = tasks[0], len(tasks)
@@ -72,7 +70,7 @@ class HoverBatch(TaskBatch):
         """(M,) the time of each task's last verdict, s since its reset."""
         self.restarted(range(count))
 
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> StepBatch:
         count = len(quiet)
         reward, progress, error, decided = np.empty(count), np.empty(count), np.empty(count), np.empty(count, dtype=bool)
         hold_verdicts(  # one C pass (envs/native): the tracking terms, the hold test, the clipped climb, the hold state

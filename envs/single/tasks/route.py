@@ -75,7 +75,7 @@ class RouteBatch(TaskBatch):
         """(M,) each task's vehicle had landed at its last verdict."""
         self.restarted(range(count))
 
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> StepBatch:
         steps = StepBatch.undecided(len(self.tasks))
         envs = quiet.nonzero()[0]
         following = self._next_index[envs]
@@ -83,15 +83,22 @@ class RouteBatch(TaskBatch):
         if complete.any():
             following = np.minimum(following, self._last)
         target_distance = distances(self._route[following], packed[envs, 0:3])
-        # A quiet vehicle touched no ground, so has not landed (and so cannot take a landing point).
-        reached = (target_distance <= self._radii[following]) & ~(self._lands_at_home & (following == self._last))
-        moved = ~(reached | complete)
+        # Landed as evaluate tells: on the ground this step (only gently: the env is quiet) and slow.
+        landed = grounded[envs] & (norm(packed[envs, 3:6].T, np.sqrt) < LANDED_SPEED_M_S)
+        landing_point = self._lands_at_home & (following == self._last)
+        reached = (target_distance <= self._radii[following]) & ~(landing_point & ~landed)
+        moved = ~(reached | complete) & self._decidable(envs, packed, landed)
         envs, following, target_distance = envs[moved], following[moved], target_distance[moved]
         reward = 0.0 + (self._distance[envs] - target_distance)
         steps.decide(envs, reward, (following - 1) / self._last, target_distance)
         self._distance[envs] = target_distance  # what evaluate leaves in a task taking no point
-        self._landed[envs] = False
+        self._landed[envs] = landed[moved]
         return steps
+
+    def _decidable(self, envs: np.ndarray, packed: np.ndarray, landed: np.ndarray) -> np.ndarray:
+        """(K,) bool: which of the (K,) ``envs`` that take no route point the batch may decide (``landed``: their
+        vehicles landed this step); every one here."""
+        return np.ones(len(envs), dtype=bool)
 
     def _give(self, env: int) -> None:
         """Hand env ``env``'s task the route state the batch keeps for it."""

@@ -31,8 +31,6 @@ class TrackBatch(TaskBatch):
     env to the batch.
     """
 
-    ignores_gentle_ground_contacts = True
-
     def __init__(self, tasks: Sequence[TrackTask]) -> None:
         super().__init__(tasks)
         first = tasks[0]
@@ -61,7 +59,7 @@ class TrackBatch(TaskBatch):
         self._velocities = np.concatenate([self._velocities, [point.velocity for point in points]])
         self._yaws = np.concatenate([self._yaws, [point.yaw for point in points]])
 
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> StepBatch:
         positions, _, yaws = self._reference(time_s)
         error, _, reward = tracking_terms(packed, quiet, positions, yaws)
         decided = quiet & ~((time_s >= self._duration_s) & (error < FINAL_RADIUS_M))  # not complete, as evaluate tells

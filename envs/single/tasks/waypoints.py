@@ -82,16 +82,18 @@ def home_distance(x: Real, y: Real, sqrt: Callable[[Real], Real] = math.sqrt) ->
 
 class LinkLossBatch(RouteBatch):
     """M alike link-loss tasks judged at once: as their routes, then, once a task's link is lost, scored on the way
-    home. An env the route batch decides took no route point (so its link did not drop this step) and has not
-    landed (so it did not succeed). The batch keeps whether each task's link is lost with its route state."""
+    home. An env the route batch decides took no route point (so its link did not drop this step) and, once its
+    link is lost, has not landed within the home radius (so it did not succeed). The batch keeps whether each
+    task's link is lost with its route state."""
 
     def __init__(self, tasks: Sequence[LinkLossTask]) -> None:
         self._lost = np.zeros(len(tasks), dtype=bool)
         """(M,) each task's link was lost at its last verdict."""
+        self._home_radius_m = tasks[0].home_radius_m
         super().__init__(tasks)
 
-    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray) -> StepBatch:
-        steps = super().evaluate(time_s, packed, quiet)
+    def evaluate(self, time_s: np.ndarray, packed: np.ndarray, quiet: np.ndarray, grounded: np.ndarray) -> StepBatch:
+        steps = super().evaluate(time_s, packed, quiet, grounded)
         envs = steps.decided.nonzero()[0]
         lost = self._lost[envs]
         if lost.any():
@@ -99,6 +101,12 @@ class LinkLossBatch(RouteBatch):
             steps.reward[envs] += 0.0  # as evaluate adds its (absent) success bonus
             steps.tracking_error_m[envs] = home_distance(packed[envs, 0], packed[envs, 1], np.sqrt)
         return steps
+
+    def _decidable(self, envs: np.ndarray, packed: np.ndarray, landed: np.ndarray) -> np.ndarray:
+        """Not an env whose link is lost and whose vehicle landed within the home radius: it may have succeeded (its
+        own task judges it and times the landing)."""
+        near_home = home_distance(packed[envs, 0], packed[envs, 1], np.sqrt) <= self._home_radius_m
+        return ~(self._lost[envs] & landed & near_home)
 
     def links_lost(self, time_s: np.ndarray, envs: np.ndarray) -> np.ndarray:
         return self._lost[envs, np.newaxis]  # (each task's links_lost: down once lost)

@@ -17,7 +17,7 @@ from formation_gym.envs.single.tasks.obstacles import ObstacleFieldTask
 from formation_gym.envs.single.tasks.route import RouteTask
 from formation_gym.envs.single.tasks.track import TrackTask
 from formation_gym.envs.single.tasks.waypoints import LinkLossTask
-from formation_gym.envs.world import VehicleStates
+from formation_gym.envs.world import CollisionEvent, CollisionKind, VehicleStates
 from formation_gym.envs.world.states import PACKED_WIDTH
 
 COUNT = 48
@@ -89,13 +89,21 @@ def _states(rng: np.random.Generator, centres: np.ndarray, spread: float, yaw: f
     return packed
 
 
-def _agree(batch: TaskBatch, verdicts: StepBatch, twin, env: int, time_s: float, packed: np.ndarray):
+#: A gentle ground contact (resting on the ground: not a collision), as a grounded env's vehicle has.
+RESTING = (CollisionEvent(0, CollisionKind.GROUND, -1, 0.05),)
+
+
+def _agree(
+    batch: TaskBatch, verdicts: StepBatch, twin, env: int, time_s: float, packed: np.ndarray, grounded: bool = False
+):
     """Env ``env``'s verdict (the batch's, else its task's through ``batch.judge``, put into ``verdicts``) must be
-    the bits of its ``twin`` task's own evaluate at ``time_s`` on its row of ``packed``; returns the twin's."""
+    the bits of its ``twin`` task's own evaluate at ``time_s`` on its row of ``packed`` (with a gentle ground contact
+    if ``grounded``); returns the twin's."""
     states = VehicleStates.adopt(0.0, packed[env : env + 1])
-    expected = twin.evaluate(time_s, states, ())
+    contacts = RESTING if grounded else ()
+    expected = twin.evaluate(time_s, states, contacts)
     if not verdicts.decided[env]:
-        verdicts.put(env, batch.judge(env, time_s, states, (), None))
+        verdicts.put(env, batch.judge(env, time_s, states, contacts, None))
     got = (verdicts.reward[env], verdicts.success[env], verdicts.progress[env], verdicts.tracking_error_m[env])
     np.testing.assert_array_equal(_bits(got), _bits(expected[:4]), err_msg=f"env {env} at {time_s} s")
     return expected
@@ -120,11 +128,12 @@ def _fly(make, centres_of, spreads: list[float], times: np.ndarray, yaw: float =
         packed = _states(rng, centres_of(single), spread, yaw)
         packed.setflags(write=False)
         quiet = rng.uniform(size=COUNT) < 0.9
-        verdicts = batch.evaluate(time_s, packed, quiet)
+        grounded = quiet & (rng.uniform(size=COUNT) < 0.3)  # on the ground, gently: still quiet
+        verdicts = batch.evaluate(time_s, packed, quiet, grounded)
         assert not (verdicts.decided & ~quiet).any()  # only quiet envs are decided
         decided += int(verdicts.decided.sum())
         for env in range(COUNT):
-            _agree(batch, verdicts, single[env], env, float(time_s[env]), packed)
+            _agree(batch, verdicts, single[env], env, float(time_s[env]), packed, bool(grounded[env]))
         positions, velocities = batch.targets(time_s, VehicleStates.adopt(0.0, packed))
         lost = batch.links_lost(time_s, np.arange(COUNT))
         for env in range(COUNT):
@@ -171,7 +180,7 @@ def test_the_hover_batch_hands_its_hold_state_to_the_tasks_that_judge_themselves
             time_s[1] = 0.0
         time_s = time_s + STEP_S
         packed = away if step < 5 else at_goal
-        verdicts = batch.evaluate(time_s, packed, np.ones(count, dtype=bool))
+        verdicts = batch.evaluate(time_s, packed, np.ones(count, dtype=bool), np.zeros(count, dtype=bool))
         for env in range(count):
             successes += _agree(batch, verdicts, single[env], env, float(time_s[env]), packed).success
     assert successes >= count  # every env held long enough
@@ -234,5 +243,45 @@ def test_a_task_kind_that_judges_itself_is_batched_env_by_env():
     assert LinkLossTask.batch_class is not RouteTask.batch_class  # it names its own
     tasks = [Stricter() for _ in range(3)]
     packed = np.zeros((3, PACKED_WIDTH))
-    verdicts = Stricter.batch_class(tasks).evaluate(np.full(3, STEP_S), packed, np.ones(3, dtype=bool))
+    every, none = np.ones(3, dtype=bool), np.zeros(3, dtype=bool)
+    verdicts = Stricter.batch_class(tasks).evaluate(np.full(3, STEP_S), packed, every, none)
     assert isinstance(verdicts, StepBatch) and not verdicts.decided.any()
+
+
+def _landing_twins(make, prepare, position: np.ndarray):
+    """Twin sets of COUNT tasks of ``make()``, reset, then put by ``prepare(task)`` in a state from which a landing
+    decides the step, and one step of their vehicles resting slowly at ``position`` (m), half of them on the ground
+    (gently): the batch must leave exactly the grounded ones to their tasks, and agree with the twins bit for bit."""
+    batched, single = [make() for _ in range(COUNT)], [make() for _ in range(COUNT)]
+    for env in range(COUNT):
+        for task in (batched[env], single[env]):
+            task.reset(np.random.default_rng(env))
+            prepare(task)
+    batch = type(batched[0]).batch_class(batched)
+    packed = np.zeros((COUNT, PACKED_WIDTH))
+    rng = np.random.default_rng(5)
+    packed[:, 0:3] = position + rng.normal(0.0, 0.05, (COUNT, 3))
+    packed[:, 3:6] = rng.normal(0.0, 0.05, (COUNT, 3))  # slower than the landed speed
+    packed[:, 9] = 1.0
+    quiet, grounded = np.ones(COUNT, dtype=bool), np.arange(COUNT) % 2 == 0
+    time_s = np.full(COUNT, 5.0)
+    verdicts = batch.evaluate(time_s, packed, quiet, grounded)
+    np.testing.assert_array_equal(verdicts.decided, ~grounded)  # a landing may decide the step: the task's
+    successes = [_agree(batch, verdicts, single[env], env, 5.0, packed, bool(grounded[env])).success for env in range(COUNT)]
+    assert successes == grounded.tolist()  # the grounded ones landed and succeeded, the others did not
+
+
+def test_the_route_batch_leaves_a_landing_on_the_last_point_to_its_task():
+    def at_last_point(task):
+        task.next_index = len(task.route) - 1
+
+    task = RouteTask("wp3")
+    assert task.lands_at_home
+    _landing_twins(lambda: RouteTask("wp3"), at_last_point, task.route[-1])
+
+
+def test_the_link_loss_batch_leaves_a_landing_at_home_after_the_loss_to_its_task():
+    def lost_on_the_way(task):
+        task.next_index, task._lost = 2, True
+
+    _landing_twins(lambda: LinkLossTask("wp4"), lost_on_the_way, np.array([0.3, -0.2, 0.0]))
