@@ -130,8 +130,8 @@ class VectorStep(NamedTuple):
         ended: (M,) bool: terminated or truncated.
         ended_count: How many envs ended.
         outcomes: Each env's episode outcome (None while it runs).
-        results: The full result of each env judged on its own (a contact event the batch does not ignore, a vehicle
-            outcome, or undecided by the batch), by env; the others' are their arrays' entries.
+        results: The full result of each env judged on its own (a collision among its contacts, a vehicle outcome,
+            or undecided by the batch), by env; the others' are their arrays' entries.
         grounded: The envs the batch decided although their vehicles touched the ground, gently (see
             :meth:`VerdictBatch.evaluate`): they were on the ground this step.
     """
@@ -268,7 +268,7 @@ class VectorCore(CoreSetup):
         for event in collisions:
             by_env.setdefault(event.vehicle // per_env, []).append(event)
         grounded: list[int] = []
-        on_ground = self._no_env
+        grounded_mask = self._no_env
         if every_env and not flagged_envs and not by_env:
             quiet = self._every_env
         else:
@@ -279,9 +279,9 @@ class VectorCore(CoreSetup):
                 grounded = [env for env, kept in zip(touched, gentle) if kept and quiet[env]]
                 quiet[[env for env, kept in zip(touched, gentle) if not kept]] = False
                 if grounded:
-                    on_ground = np.zeros(count, dtype=bool)
-                    on_ground[grounded] = True
-        verdicts = self.batch.evaluate(time_s, packed, quiet, on_ground)
+                    grounded_mask = np.zeros(count, dtype=bool)
+                    grounded_mask[grounded] = True
+        verdicts = self.batch.evaluate(time_s, packed, quiet, grounded_mask)
         # An env with no vehicle outcome: episode_outcome's rule, success else the time limit (one C pass).
         decided = verdicts.decided
         ends = np.empty((3, count), dtype=bool)
