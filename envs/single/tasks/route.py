@@ -83,8 +83,9 @@ class RouteBatch(TaskBatch):
         if complete.any():
             following = np.minimum(following, self._last)
         target_distance = distances(self._route[following], packed[envs, 0:3])
-        # Landed as evaluate tells: on the ground this step (only gently: the env is quiet) and slow.
-        landed = grounded[envs] & (norm(packed[envs, 3:6].T, np.sqrt) < LANDED_SPEED_M_S)
+        landed = grounded[envs]  # landed as evaluate tells: on the ground this step (gently: the env is quiet), slow
+        if landed.any():
+            landed[landed] = norm(packed[envs[landed], 3:6].T, np.sqrt) < LANDED_SPEED_M_S
         landing_point = self._lands_at_home & (following == self._last)
         reached = (target_distance <= self._radii[following]) & ~(landing_point & ~landed)
         moved = ~(reached | complete) & self._decidable(envs, packed, landed)

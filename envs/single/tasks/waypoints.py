@@ -105,8 +105,11 @@ class LinkLossBatch(RouteBatch):
     def _decidable(self, envs: np.ndarray, packed: np.ndarray, landed: np.ndarray) -> np.ndarray:
         """Not an env whose link is lost and whose vehicle landed within the home radius: it may have succeeded (its
         own task judges it and times the landing)."""
-        near_home = home_distance(packed[envs, 0], packed[envs, 1], np.sqrt) <= self._home_radius_m
-        return ~(self._lost[envs] & landed & near_home)
+        home = self._lost[envs] & landed  # then whether within the home radius, for those alone
+        if home.any():
+            landing = envs[home]
+            home[home] = home_distance(packed[landing, 0], packed[landing, 1], np.sqrt) <= self._home_radius_m
+        return ~home
 
     def links_lost(self, time_s: np.ndarray, envs: np.ndarray) -> np.ndarray:
         return self._lost[envs, np.newaxis]  # (each task's links_lost: down once lost)
