@@ -72,3 +72,16 @@ int fg_get_vector(PyObject *object, Py_ssize_t count, Py_ssize_t itemsize, const
     }
     return 0;
 }
+
+int fg_get_table(PyObject *object, Py_ssize_t rows, Py_ssize_t itemsize, const char *format, const char *name,
+                 Py_buffer *view) {
+    if (PyObject_GetBuffer(object, view, PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE | PyBUF_FORMAT)) return -1;
+    int items = view->itemsize == itemsize && view->format != NULL && strcmp(view->format, format) == 0;
+    if (view->ndim != 2 || view->shape[0] != rows || !items) {
+        PyErr_Format(PyExc_TypeError, "%s must be a writable (%zd, N) C-contiguous array of '%s' items", name, rows,
+                     format);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}

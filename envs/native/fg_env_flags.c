@@ -88,13 +88,8 @@ PyObject *fg_step_ends(PyObject *Py_UNUSED(module), PyObject *const *args, Py_ss
     Py_buffer views[4];
     int held = 0, failed = 1;
     Py_ssize_t envs = 0, decided_count = 0, terminated_count = 0, truncated_count = 0;
-    if (PyObject_GetBuffer(args[4], &views[0], PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE | PyBUF_FORMAT)) return NULL;
+    if (fg_get_table(args[4], 3, 1, "?", "ends", &views[0])) return NULL;
     held = 1;
-    const char *code = views[0].format == NULL ? "" : views[0].format;
-    if (views[0].ndim != 2 || views[0].shape[0] != 3 || views[0].itemsize != 1 || strcmp(code, "?") != 0) {
-        PyErr_SetString(PyExc_TypeError, "ends must be a writable (3, M) C-contiguous bool array");
-        goto done;
-    }
     envs = views[0].shape[1];
     if (fg_get_vector(args[0], envs, 1, "?", PyBUF_C_CONTIGUOUS, "decided", &views[1])) goto done;
     held = 2;

@@ -28,12 +28,8 @@ PyObject *fg_meter_columns(PyObject *Py_UNUSED(module), PyObject *const *args, P
     if (duration_s == -1.0 && PyErr_Occurred()) return NULL;
     Py_buffer views[9];
     int held = 0, failed = 1;
-    if (PyObject_GetBuffer(args[0], &views[0], PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE | PyBUF_FORMAT)) return NULL;
+    if (fg_get_table(args[0], COLUMNS, 8, "d", "values", &views[0])) return NULL;
     held = 1;
-    if (!fg_is_float64(&views[0]) || views[0].ndim != 2 || views[0].shape[0] != COLUMNS) {
-        PyErr_SetString(PyExc_TypeError, "values must be a writable (6, N) C-contiguous float64 array");
-        goto done;
-    }
     Py_ssize_t n = views[0].shape[1];
     if (fg_get_vector(args[1], n, 1, "?", PyBUF_C_CONTIGUOUS | PyBUF_WRITABLE, "depleted_out", &views[1])) goto done;
     held = 2;

@@ -65,4 +65,9 @@ int fg_get_rows_or_one(PyObject *object, Py_ssize_t rows, Py_ssize_t width, cons
 int fg_get_vector(PyObject *object, Py_ssize_t count, Py_ssize_t itemsize, const char *format, int flags,
                   const char *name, Py_buffer *view);
 
+/* A writable C-contiguous two-dimensional buffer of `rows` rows of items of `itemsize` bytes in exactly the struct
+ * format `format`; its row length is view->shape[1]. -1 and a TypeError naming it otherwise. */
+int fg_get_table(PyObject *object, Py_ssize_t rows, Py_ssize_t itemsize, const char *format, const char *name,
+                 Py_buffer *view);
+
 #endif
