@@ -66,14 +66,17 @@ class BuildCTypes(build_ext):
 
 
 #: Bit-identical results across builds: no fused multiply-add contraction, no fast-math (so -O3 keeps IEEE
-#: semantics: its vectorised loops stay elementwise, and it never reassociates a sum). Hidden visibility:
+#: semantics: its vectorised loops stay elementwise, and it never reassociates a sum). Two flags that change no
+#: value: no errno from the math library (nothing here reads errno; sqrt is then one instruction that a loop can
+#: vectorise) and no trapping math (nothing here enables floating-point traps; a comparison may then be evaluated
+#: without a branch, so that loops of selects vectorise). Hidden visibility:
 #: only what a header marks FG_API (formation_gym/include/fg_boundary.h) is exported. Link-time optimisation (the
 #: flags go to the link too) and no semantic interposition (a library's calls to its own exported functions, as
 #: fg_step_batch's to fg_step, bind to them): the compiler inlines across a library's source files; neither
 #: changes any arithmetic.
 C_FLAGS = (
-    ["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math", "-Wall", "-Wextra", "-fvisibility=hidden",
-     "-fno-semantic-interposition", "-flto"]
+    ["-std=c99", "-O3", "-ffp-contract=off", "-fno-fast-math", "-fno-math-errno", "-fno-trapping-math", "-Wall",
+     "-Wextra", "-fvisibility=hidden", "-fno-semantic-interposition", "-flto"]
     if os.name != "nt"
     else []
 )

@@ -13,13 +13,14 @@ size_t fge_power_params_size(void) { return sizeof(fge_power_params); }
 size_t fge_battery_params_size(void) { return sizeof(fge_battery_params); }
 size_t fge_meter_size(void) { return sizeof(fge_meter); }
 
-/* np.maximum / np.minimum: NaN wins (a's first), a tie returns b. A NaN b fails the comparison, so b is returned. */
+/* np.maximum / np.minimum: NaN wins (a's first), a tie returns b. A NaN b fails the comparison, so b is returned.
+ * The tests are or-ed without a branch, so that loops of them vectorise. */
 static double np_max(double a, double b) {
-    return a > b || isnan(a) ? a : b;
+    return (a > b) | isnan(a) ? a : b;
 }
 
 static double np_min(double a, double b) {
-    return a < b || isnan(a) ? a : b;
+    return (a < b) | isnan(a) ? a : b;
 }
 
 /* (lambda^2)((x + lambda)^2 + mu^2), the argument of F's logarithm. */
@@ -137,72 +138,115 @@ static void in_plane_airspeeds(const fge_power_params *params, int n, const doub
     }
 }
 
-/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL, the parasite power per rotor into PARASITE
- * and the axial inflow into LAMBDA of vehicles first .. last - 1 (of work rows of count rotors) from the rotor
- * thrusts, the body airspeed (rows of vehicle 0 on) and the in-plane airspeeds (in_plane_airspeeds), in one pass
- * over the rotors; returns what their MU say of the Glauert iteration (fge_inflow_start's test). The parameters
- * and each rotor's values are held in locals, computed once and stored: the compiler cannot tell that a store to
- * the work rows leaves the parameters, the inputs and the rows stored before unchanged, and would load them again
- * (no result changes). */
-static edgewise_flags rotor_flow(const fge_power_params *params, int first, int last, int count, const double *thrusts,
-                                 ptrdiff_t thrust_stride, const double *airspeed, ptrdiff_t air_stride, double *work) {
-    double *x = work + FGE_X * count, *mu = work + FGE_MU * count, *lambda = work + FGE_LAMBDA * count;
+/* The inputs of vehicles first .. last - 1 spread onto their rotors' work rows (of count rotors), for rotor_flow:
+ * each rotor's thrust into IDEAL, its vehicle's vertical body airspeed into X and in-plane airspeed (the first MU
+ * entry, in_plane_airspeeds) into MU, and its vehicle's parasite power per rotor into PARASITE. */
+static void spread_inputs(const fge_power_params *params, int first, int last, int count, const double *thrusts,
+                          ptrdiff_t thrust_stride, const double *airspeed, ptrdiff_t air_stride, double *work) {
+    double *x = work + FGE_X * count, *mu = work + FGE_MU * count;
     double *ideal = work + FGE_IDEAL * count, *parasite = work + FGE_PARASITE * count;
-    double inv_two_rho_area = params->inv_two_rho_area, parasite_per_rotor = params->parasite_per_rotor;
-    int forward_flight = params->forward_flight;
-    edgewise_flags flags = {0, 0};
+    double parasite_per_rotor = params->parasite_per_rotor;
     for (int i = first; i < last; ++i) {
         const double *air = airspeed + i * air_stride, *thrust_row = thrusts + i * thrust_stride;
         double air_x = air[0], air_y = air[1], air_z = air[2], in_plane = mu[4 * i];
         double speed = sqrt(air_x * air_x + air_y * air_y + air_z * air_z);
         double rotor_parasite = parasite_per_rotor * (speed * speed * speed);
-        double rotor_thrust[4] = {thrust_row[0], thrust_row[1], thrust_row[2], thrust_row[3]};
         for (int j = 0; j < 4; ++j) {
-            int k = 4 * i + j;
-            double thrust = np_max(rotor_thrust[j], 0.0);
-            double v_h = sqrt(thrust * inv_two_rho_area);
-            double inv_v_h = 1.0 / np_max(v_h, MIN_INDUCED_VELOCITY);
-            double rotor_x = air_z * inv_v_h, rotor_mu = in_plane * inv_v_h;
-            x[k] = rotor_x;
-            mu[k] = rotor_mu;
-            ideal[k] = thrust * v_h;
-            parasite[k] = rotor_parasite;
-            lambda[k] = axial_root(rotor_x);
-            if (forward_flight) {
-                note_mu(rotor_mu, &flags);
-            }
+            ideal[4 * i + j] = thrust_row[j];
+            x[4 * i + j] = air_z;
+            mu[4 * i + j] = in_plane;
+            parasite[4 * i + j] = rotor_parasite;
+        }
+    }
+}
+
+/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL and the axial inflow into LAMBDA of rotors
+ * first .. last - 1 (of work rows of count rotors), from the inputs spread_inputs left there. Each rotor's values
+ * depend on its own entries alone, so the loop runs several rotors at once (its square roots and divisions
+ * overlap, and the compiler's vector lanes each do one rotor's IEEE operations: the same results). */
+static FG_CLONED_FOR("avx") void rotor_flow(const fge_power_params *params, int first, int last, int count,
+                                             double *work) {
+    double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
+    double *restrict lambda = work + FGE_LAMBDA * count, *restrict ideal = work + FGE_IDEAL * count;
+    double inv_two_rho_area = params->inv_two_rho_area;
+    for (int k = first; k < last; ++k) {
+        double thrust = np_max(ideal[k], 0.0);
+        double v_h = sqrt(thrust * inv_two_rho_area);
+        double inv_v_h = 1.0 / np_max(v_h, MIN_INDUCED_VELOCITY);
+        double rotor_x = x[k] * inv_v_h;
+        x[k] = rotor_x;
+        mu[k] = mu[k] * inv_v_h;
+        ideal[k] = thrust * v_h;
+        lambda[k] = axial_root(rotor_x);
+    }
+}
+
+/* What the MU of rotors first .. last - 1 (of work rows of count rotors) say of the Glauert iteration
+ * (fge_inflow_start's test; none is edgewise without forward flight). */
+static edgewise_flags rotor_edgewise(const fge_power_params *params, int first, int last, int count,
+                                     const double *work) {
+    const double *mu = work + FGE_MU * count;
+    edgewise_flags flags = {0, 0};
+    if (params->forward_flight) {
+        for (int k = first; k < last; ++k) {
+            note_mu(mu[k], &flags);
         }
     }
     return flags;
+}
+
+/* The shaft power into SHAFT (bldc: also the motor current and voltage into CURRENT and VOLTAGE) of the count
+ * rotors of the solved work rows, with the rotor speeds (bldc) spread into CURRENT beforehand; each rotor on its
+ * own, as in rotor_flow. */
+static FG_CLONED_FOR("avx") void rotor_shaft(const fge_power_params *params, int count, double *work) {
+    const double *restrict ideal = work + FGE_IDEAL * count, *restrict parasite = work + FGE_PARASITE * count;
+    const double *restrict mu = work + FGE_MU * count, *restrict x = work + FGE_X * count;
+    const double *restrict lambda = work + FGE_LAMBDA * count;
+    double *restrict shaft = work + FGE_SHAFT * count, *restrict current = work + FGE_CURRENT * count;
+    double *restrict voltage = work + FGE_VOLTAGE * count;
+    if (params->model == FGE_MOMENTUM) {
+        double profile_rise = params->profile_rise, loss_factor = params->loss_factor;
+        for (int k = 0; k < count; ++k) {
+            /* the profile part of the loss rises as 1 + k mu_tip^2, mu_tip = MU lambda_h (momentum.py) */
+            double ratio = lambda[k] + x[k];
+            shaft[k] = (ratio + loss_factor + profile_rise * (mu[k] * mu[k])) * ideal[k] + parasite[k];
+        }
+        return;
+    }
+    double torque_coefficient = params->torque_coefficient, motor_kv = params->motor_kv;
+    double no_load_current = params->no_load_current, winding_resistance = params->winding_resistance;
+    for (int k = 0; k < count; ++k) {
+        double ratio = lambda[k] + x[k];
+        double speed = np_max(current[k], 0.0);
+        double rotor_shaft = np_max(torque_coefficient * speed * speed * speed + (ratio - 1.0) * ideal[k] + parasite[k],
+                                    0.0);
+        double amps = rotor_shaft / np_max(speed, STOPPED_ROTOR_SPEED) * motor_kv + no_load_current;
+        shaft[k] = rotor_shaft;
+        current[k] = amps;
+        voltage[k] = speed / motor_kv + winding_resistance * amps;
+    }
 }
 
 /* Each vehicle's electrical power (n, W) from the solved rotor rows (SHAFT; bldc also CURRENT and VOLTAGE into
  * work) and the rotor speeds (n x 4, rad/s). */
 static void rotor_power(const fge_power_params *params, int n, const double *speeds, ptrdiff_t speed_stride,
                         double *work, double *power) {
-    int count = 4 * n;
-    const double *restrict ideal = work + FGE_IDEAL * count, *restrict parasite = work + FGE_PARASITE * count;
-    const double *restrict mu = work + FGE_MU * count;
+    int count = 4 * n, bldc = params->model != FGE_MOMENTUM;
     double *restrict shaft = work + FGE_SHAFT * count, *restrict current = work + FGE_CURRENT * count;
     double *restrict voltage = work + FGE_VOLTAGE * count;
+    if (bldc) {
+        for (int i = 0; i < n; ++i) {
+            for (int j = 0; j < 4; ++j) {
+                current[4 * i + j] = speeds[i * speed_stride + j];
+            }
+        }
+    }
+    rotor_shaft(params, count, work);
     for (int i = 0; i < n; ++i) {
-        double sum = 0.0;
+        double sum = 0.0; /* rotor by rotor, from 0.0: the sum (and its signed zeros) of the model's order */
         for (int j = 0; j < 4; ++j) {
             int k = 4 * i + j;
-            double ratio = power_ratio(work, count, k);
-            if (params->model == FGE_MOMENTUM) {
-                /* the profile part of the loss rises as 1 + k mu_tip^2, mu_tip = MU lambda_h (momentum.py) */
-                double profile_rise = params->profile_rise * (mu[k] * mu[k]);
-                shaft[k] = (ratio + params->loss_factor + profile_rise) * ideal[k] + parasite[k];
-                sum += shaft[k];
-            } else {
-                double speed = np_max(speeds[i * speed_stride + j], 0.0);
-                shaft[k] = params->torque_coefficient * speed * speed * speed + (ratio - 1.0) * ideal[k] + parasite[k];
-                shaft[k] = np_max(shaft[k], 0.0);
-                current[k] = shaft[k] / np_max(speed, STOPPED_ROTOR_SPEED) * params->motor_kv + params->no_load_current;
-                voltage[k] = speed / params->motor_kv + params->winding_resistance * current[k];
-                sum += voltage[k] * current[k];
-            }
+            sum += bldc ? voltage[k] * current[k] : shaft[k];
         }
         power[i] = sum * params->inv_drive_efficiency + params->avionics_power;
     }
@@ -215,9 +259,11 @@ static void group_power(const fge_power_params *params, int n, int group_size, c
                         ptrdiff_t air_stride, double *work, double *power) {
     int count = 4 * n;
     in_plane_airspeeds(params, n, airspeed, air_stride, work);
+    spread_inputs(params, 0, n, count, thrusts, thrust_stride, airspeed, air_stride, work);
+    rotor_flow(params, 0, count, count, work);
     for (int first = 0; first < n; first += group_size) {
         int last = first + group_size;
-        if (runs_glauert(rotor_flow(params, first, last, count, thrusts, thrust_stride, airspeed, air_stride, work))) {
+        if (runs_glauert(rotor_edgewise(params, 4 * first, 4 * last, count, work))) {
             glauert_start(count, 4 * first, 4 * last, work);
             glauert_steps(count, 4 * first, 4 * last, work);
         }
@@ -265,28 +311,39 @@ static double interpolate(const fge_battery_params *params, double soc) {
 }
 
 void fge_open_circuit_voltage(const fge_battery_params *params, int n, const double *soc, double *emf) {
+    /* A local copy: the compiler cannot tell that a store to emf leaves the table pointers unchanged, and would
+     * load them again. */
+    fge_battery_params p = *params;
     for (int i = 0; i < n; ++i) {
-        emf[i] = interpolate(params, soc[i]);
+        emf[i] = interpolate(&p, soc[i]);
+    }
+}
+
+/* The packs' draw (fge_battery_draw) once their open-circuit voltages are in voltage: each pack on its own, so the
+ * loop runs several at once (as rotor_flow). */
+static FG_CLONED_FOR("avx") void draw_packs(const fge_battery_params *params, int n, const double *power, double dt,
+                                            double *restrict soc, double *restrict voltage, double *restrict current,
+                                            unsigned char *restrict depleted) {
+    double four_resistance = params->four_resistance, minus_resistance = params->minus_resistance;
+    double empty_soc = params->empty_soc, cutoff_voltage = params->cutoff_voltage;
+    double discharge_per_amp = dt * params->inv_charge; /* SOC per A over dt */
+    for (int i = 0; i < n; ++i) {
+        double emf = voltage[i], draw = power[i];
+        double root = sqrt(np_max(emf * emf - draw * four_resistance, 0.0)) + emf;
+        double amps = draw * 2.0 / root;
+        double volts = amps * minus_resistance + emf;
+        double charge = np_max(soc[i] - amps * discharge_per_amp, 0.0);
+        current[i] = amps;
+        voltage[i] = volts;
+        soc[i] = charge;
+        depleted[i] |= (charge <= empty_soc) | (volts < cutoff_voltage);
     }
 }
 
 void fge_battery_draw(const fge_battery_params *params, int n, const double *power, double dt, double *soc,
                       double *voltage, double *current, unsigned char *depleted) {
-    /* The parameters and each pack's values in locals, as in rotor_flow. */
-    fge_battery_params p = *params;
-    double discharge_per_amp = dt * p.inv_charge; /* SOC per A over dt */
-    for (int i = 0; i < n; ++i) {
-        double charge = soc[i], draw = power[i];
-        double emf = interpolate(&p, charge);
-        double root = sqrt(np_max(emf * emf - draw * p.four_resistance, 0.0)) + emf;
-        double amps = draw * 2.0 / root;
-        double volts = amps * p.minus_resistance + emf;
-        charge = np_max(charge - amps * discharge_per_amp, 0.0);
-        current[i] = amps;
-        voltage[i] = volts;
-        soc[i] = charge;
-        depleted[i] |= (charge <= p.empty_soc) | (volts < p.cutoff_voltage);
-    }
+    fge_open_circuit_voltage(params, n, soc, voltage);
+    draw_packs(params, n, power, dt, soc, voltage, current, depleted);
 }
 
 int fge_meter_account(const fge_battery_params *params, int n, const double *new_power, double dt, double *power,
