@@ -79,25 +79,29 @@ void fgw_wind_step(const fgw_wind *wind, double *state, const double *noise, dou
     fgw_wind_output(wind, state, velocity);
 }
 
-/* The ground-effect factors (4) of the vehicle whose raw row is `row` (fgw_ground_factor). Static inline, so that
- * both clones of substep_forces inline it. */
-static inline void ground_factor_row(const fgw_model *model, const double *row, double *factor) {
-    double floor = GROUND_EFFECT_MIN_HEIGHT_RADII * model->rotor_radius;
-    const double *third_row = row + FG_RAW_ROTATION + 6; /* R[2][:] */
-    for (int j = 0; j < 4; ++j) {
-        const double *hub = model->rotor_offsets + 3 * j;
-        double height =
-            row[FG_RAW_POSITION + 2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
-        height = height > floor ? height : floor;
-        double ratio = model->rotor_radius / (4.0 * height);
-        factor[j] = 1.0 / (1.0 - ratio * ratio);
+/* The ground-effect factors (n x 4) of the n vehicles whose raw rows start at `raw` (fgw_ground_factor): the rotors'
+ * hub heights first, then the factors in a loop whose iterations share nothing (so that its divisions overlap and
+ * vectorise). Static inline, so that both clones of substep_forces inline it. */
+static inline void ground_factors(const fgw_model *model, int n, const double *raw, double *factor) {
+    double floor = GROUND_EFFECT_MIN_HEIGHT_RADII * model->rotor_radius, radius = model->rotor_radius;
+    for (int i = 0; i < n; ++i) {
+        const double *row = raw + FG_RAW_WIDTH * i;
+        const double *third_row = row + FG_RAW_ROTATION + 6; /* R[2][:] */
+        for (int j = 0; j < 4; ++j) {
+            const double *hub = model->rotor_offsets + 3 * j;
+            factor[4 * i + j] =
+                row[FG_RAW_POSITION + 2] + third_row[0] * hub[0] + third_row[1] * hub[1] + third_row[2] * hub[2];
+        }
+    }
+    for (int k = 0; k < 4 * n; ++k) {
+        double height = factor[k] > floor ? factor[k] : floor;
+        double ratio = radius / (4.0 * height);
+        factor[k] = 1.0 / (1.0 - ratio * ratio);
     }
 }
 
 void fgw_ground_factor(const fgw_model *model, int n, const double *raw, double *factor) {
-    for (int i = 0; i < n; ++i) {
-        ground_factor_row(model, raw + FG_RAW_WIDTH * i, factor + 4 * i);
-    }
+    ground_factors(model, n, raw, factor);
 }
 
 /* The drag on the airspeed R^T (v - air) subtracted from the body force f (3, N) of the vehicle whose raw row is
@@ -121,6 +125,9 @@ static inline void subtract_drag(const fgw_model *model, const double *row, cons
     }
 }
 
+/* The vehicles whose ground-effect factors substep_forces computes at once. */
+#define FACTOR_CHUNK 16
+
 /* fgw_substep_forces for finite commands. Cloned as a whole, loop and all: the clone for the CPU is picked once per
  * call rather than once per vehicle, and the per-vehicle helpers (static inline, so that both clones inline them)
  * are compiled into each clone. Static: an exported clone would export its resolver too. */
@@ -128,13 +135,14 @@ static FG_CLONED_FOR("fma") void substep_forces(const fgw_model *model, int n, c
                                                 const double *commands, ptrdiff_t row_stride, const double *air,
                                                 double *speeds, double *thrusts, double *force, double *torque) {
     const double *m = model->thrust_to_wrench;
+    double factor[4 * FACTOR_CHUNK]; /* the ground-effect factors of the chunk's vehicles */
     for (int i = 0; i < n; ++i) {
-        double factor[4];
-        if (model->ground_effect) {
-            ground_factor_row(model, raw + FG_RAW_WIDTH * i, factor);
+        int slot = i % FACTOR_CHUNK;
+        if (model->ground_effect && slot == 0) {
+            ground_factors(model, n - i < FACTOR_CHUNK ? n - i : FACTOR_CHUNK, raw + FG_RAW_WIDTH * i, factor);
         }
-        advance_motors(&model->rotors, commands + i * row_stride, model->ground_effect ? factor : NULL, speeds + 4 * i,
-                       thrusts + 4 * i);
+        advance_motors(&model->rotors, commands + i * row_stride, model->ground_effect ? factor + 4 * slot : NULL,
+                       speeds + 4 * i, thrusts + 4 * i);
         const double *t = thrusts + 4 * i;
         double wrench[4];
         for (int r = 0; r < 4; ++r) {
