@@ -110,7 +110,8 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         core.send(actions, active)
         step = core.advance(active)
         verdicts = step.verdicts
-        self._reset_envs(starting.tolist())
+        if starting.size:
+            self._reset_envs(starting.tolist())
         self._update_targets()
         tracking = verdicts.tracking_error_m
         if starting.size:
@@ -179,7 +180,8 @@ class SingleUAVVectorEnv(NativeVectorEnv):
                 if events:
                     collisions[env] = tuple(collision_info(event) for event in events if is_collision(event))
                     grounded[env] = on_ground(events, 0)
-            grounded[step.grounded] = True  # the envs the batch decided on the ground (no collision among their contacts)
+            if step.grounded:  # the envs the batch decided on the ground (no collision among their contacts)
+                grounded[step.grounded] = True
             for env in step.ended.nonzero()[0].tolist() if step.ended_count else ():
                 ending = step.outcomes[env]
                 outcome[env] = ending.value
