@@ -18,6 +18,11 @@ then flies; and an *observer* called after each tick (the energy meter's ``fge_m
 energy), so that Python can look inside an agent step after it was flown without running per tick.
 The world that owns the loop owns every buffer it writes, and closes the loop with its bodies
 (:meth:`TickLoop.close`).
+
+A run returns its contacts as :class:`~.states.CollisionEvent` objects, built in C: each side of each contact
+seen after a substep (a vehicle, what it touched, and the vehicle's speed just before that substep) is kept,
+then the run gives one event per (tick, vehicle, kind, other index) with the highest such speed, ordered by
+that key (tick, vehicle, :data:`KIND_CODES` code, other index), and the tuple of their ticks.
 """
 
 from __future__ import annotations
@@ -34,25 +39,6 @@ from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, Collis
 #: Kind codes of the C loop's contact events, in CollisionKind order (FGW_CONTACT_*, src/fg_rigid.h).
 KIND_CODES: dict[CollisionKind, int] = {CollisionKind.GROUND: 0, CollisionKind.OBSTACLE: 1, CollisionKind.VEHICLE: 2}
 KIND_OF_CODE = {code: kind for kind, code in KIND_CODES.items()}
-
-
-#: One side of a contact seen in a substep, as the loop reports it: (tick of the run, vehicle, kind code of
-#: :data:`KIND_CODES`, other index (-1 for the ground), the vehicle's speed just before that substep, m/s).
-Contact = tuple[int, int, int, int, float]
-
-
-def collision_events(contacts: list[Contact]) -> list[tuple[int, CollisionEvent]]:
-    """One (tick, event) per (tick, vehicle, kind, other) in a stable order, with the highest speed before a
-    substep in which it was seen."""
-    fastest: dict[tuple[int, int, int, int], float] = {}
-    for tick, vehicle, code, other, speed in contacts:
-        key = (tick, vehicle, code, other)
-        if speed >= fastest.get(key, -1.0):
-            fastest[key] = speed
-    return [
-        (tick, CollisionEvent(vehicle, KIND_OF_CODE[code], other, fastest[tick, vehicle, code, other]))
-        for tick, vehicle, code, other in sorted(fastest)
-    ]
 
 
 def _address(array: np.ndarray | None) -> int | None:
@@ -137,8 +123,10 @@ class TickLoop:
                              "separation per group")
         groups = {"group_size": group_size, "separations": _address(separations) if group_size < count else None}
         wind_addresses = None if wind is None else (wind[0], _address(wind[1]), _address(wind[2]))
+        events = (CollisionEvent, tuple(KIND_OF_CODE[code] for code in range(len(KIND_OF_CODE))))
         common = (count, model_address, substeps, moving_air, state_every_substep,
-                  tuple(_address(array) for array in buffers), wind_addresses, float(tick_dt), bool(measure_separation))
+                  tuple(_address(array) for array in buffers), wind_addresses, float(tick_dt), bool(measure_separation),
+                  events)
         self._buffers = (*buffers, bodies, screen, separations)
         self._raw = buffers[0]
         self._hooks: list[object] = []
@@ -166,12 +154,12 @@ class TickLoop:
             self._pybullet = bodies
             self._use_c_api_where_found()
         self.run = self._loop.run
-        """``run(ticks, commands, noise) -> (ticks flown, bad command, bad observer, contacts, least separation)``:
-        fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64; the hooks stay idle), or
-        the closed loop (estimator, controller and observer) when ``None``; ``noise`` holds the wind filter's
-        ticks * substeps * 3 unit normals. It returns the whole ticks flown, the flat index of a non-finite
-        command or -1, the vehicle whose observer input was not finite or -1, the :data:`Contact` list, and the
-        least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle, or unmeasured);
+        """``run(ticks, commands, noise) -> (ticks flown, bad command, bad observer, events, event ticks, least
+        separation)``: fly ``ticks`` ticks holding ``commands`` ((N, 4) rad/s, C-contiguous float64; the hooks stay
+        idle), or the closed loop (estimator, controller and observer) when ``None``; ``noise`` holds the wind
+        filter's ticks * substeps * 3 unit normals. It returns the whole ticks flown, the flat index of a non-finite
+        command or -1, the vehicle whose observer input was not finite or -1, the run's collision events and the
+        tick of each (two tuples of one length, module docstring), and the least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle, or unmeasured);
         with several vehicle groups None, each group's least distance (inf for a group of one) then being in
         ``separations``. The C method itself: a step crosses no Python frame here."""
 

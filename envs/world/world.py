@@ -29,6 +29,7 @@ Effect models (constants in ``src/fg_world.c``):
 
 from __future__ import annotations
 
+import bisect
 import ctypes
 import dataclasses
 import math
@@ -46,7 +47,7 @@ from formation_gym.envs.world.rotation import yaw_to_quaternion
 from formation_gym.envs.world.rotors import MotorBank
 from formation_gym.envs.world.spec import AeroEffect, WorldSpec
 from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, VehicleStates
-from formation_gym.envs.world.tick_loop import ContactScreen, TickLoop, collision_events
+from formation_gym.envs.world.tick_loop import ContactScreen, TickLoop
 from formation_gym.envs.world.wind import WindField
 from formation_gym.errors import ConfigError, EnvClosedError, NonFiniteInputError
 from formation_gym.vehicles import VehicleParams, load_vehicle
@@ -386,11 +387,11 @@ class World:
         commands = self.motors.check(rotor_speed_commands)
         if ticks != 1 and (isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1):
             raise ConfigError("ticks", ticks, "must be an integer >= 1")
-        _, bad_command, _, contacts, _ = self._loop.run(ticks, commands, self._noise(ticks))
+        _, bad_command, _, events, _, _ = self._loop.run(ticks, commands, self._noise(ticks))
         if bad_command >= 0:
             raise NonFiniteInputError("rotor_speed_commands", commands)
         self.time += ticks * self.dt
-        self.collisions = tuple(event for _, event in collision_events(contacts)) if contacts else ()
+        self.collisions = events
         self._publish()
         return self._states
 
@@ -450,17 +451,12 @@ class World:
             EnvClosedError: After :meth:`close`.
         """
         self.require_open("fly()")
-        flown, bad_command, bad_observer, contacts, least = self._loop.run(ticks, None, self._noise(ticks))
+        flown, bad_command, bad_observer, every, ticks_seen, least = self._loop.run(ticks, None, self._noise(ticks))
         if least is None:  # several vehicle groups: each one's (groups of one vehicle: a shared array of inf)
             least = self._single_separation if self.group_size == 1 else _read_only(self._separations.copy())
         self.time += flown * self.dt
-        if contacts:
-            seen = collision_events(contacts)
-            self.collisions = tuple(event for tick, event in seen if tick == flown - 1)
-            every = tuple(event for _, event in seen)
-            ticks_seen = tuple(tick for tick, _ in seen)
-        else:
-            self.collisions = every = ticks_seen = ()
+        last = flown - 1  # the events of the last tick flown (ordered by tick)
+        self.collisions = every[bisect.bisect_left(ticks_seen, last):bisect.bisect_right(ticks_seen, last)]
         self._publish()
         if bad_command >= 0 or bad_observer >= 0:
             what = "rotor command of the controller" if bad_command >= 0 else "rotor state (thrusts, speeds, airspeed) of vehicle"

@@ -247,7 +247,7 @@ static int contact_possible(const Loop *self, int first, int end) {
 }
 
 /* Each side of each contact that client c lists (when the screen allows one for its vehicles). */
-static int client_contacts(Loop *self, int c, int tick, PyObject *events) {
+static int client_contacts(Loop *self, int c, int tick) {
     bullet_bodies *bullet = &self->bullet;
     int first = c * bullet->per_client, end = first + bullet->per_client < self->n ? first + bullet->per_client : self->n;
     if (!contact_possible(self, first, end)) {
@@ -272,7 +272,7 @@ static int client_contacts(Loop *self, int c, int tick, PyObject *events) {
                     continue;
                 }
                 int other_index = bullet->body_index[other] + (bullet->body_kind[other] == FGW_CONTACT_VEHICLE ? first : 0);
-                status = loop_append_contact(self, events, tick, first + vehicle, bullet->body_kind[other], other_index);
+                status = loop_append_contact(self, tick, first + vehicle, bullet->body_kind[other], other_index);
             }
         }
     }
@@ -281,9 +281,9 @@ static int client_contacts(Loop *self, int c, int tick, PyObject *events) {
 }
 
 /* Each side of each contact every client lists, client by client. */
-int bullet_contacts(Loop *self, int tick, PyObject *events) {
+int bullet_contacts(Loop *self, int tick) {
     for (int c = 0; c < self->bullet.client_count; ++c) {
-        if (client_contacts(self, c, tick, events)) {
+        if (client_contacts(self, c, tick)) {
             return -1;
         }
     }

@@ -87,6 +87,26 @@ typedef struct {
     int *kinds, *others;           /* contact scratch of one vehicle: 1 + obstacle_count + group_size entries each */
 } rigid_bodies;
 
+/* One side of a contact seen after a substep: the vehicle, what it touched (an FGW_CONTACT_* code and the other
+ * body's index: obstacle, vehicle, or -1 for the ground) and its speed just before that substep, m/s. */
+typedef struct {
+    int tick, vehicle, kind, other;
+    double speed;
+} loop_contact;
+
+#define LOOP_CONTACT_KINDS 3 /* FGW_CONTACT_GROUND, _OBSTACLE, _VEHICLE */
+#define LOOP_EVENT_FIELDS 4
+
+/* The contacts of a run, and what the run turns them into (fg_contacts.c): the collision event class, its kinds by
+ * contact code and the names of its fields. */
+typedef struct {
+    loop_contact *items;
+    Py_ssize_t count, capacity;
+    PyObject *event_type;
+    PyObject *kinds[LOOP_CONTACT_KINDS];
+    PyObject *field_names[LOOP_EVENT_FIELDS];
+} loop_contacts;
+
 typedef struct {
     PyObject_HEAD
     int closed;   /* Loop.close() was called: run and read refuse (a pybullet client id may be another world's now) */
@@ -120,13 +140,21 @@ typedef struct {
     double *trace_rows, *trace_tallies;
     const double *trace_tally;
     Py_ssize_t trace_capacity;
+    loop_contacts contacts;
 } Loop;
 
 /* A Python int as an address (None: NULL). */
 void *loop_pointer(PyObject *value);
 
-/* Append the contact (tick, vehicle, kind code, other index, the vehicle's speed before the substep) to events. */
-int loop_append_contact(Loop *self, PyObject *events, int tick, int vehicle, int kind, int other);
+/* The run's contacts (fg_contacts.c). init parses Loop(..., events=(event class, kinds by contact code)); append
+ * keeps the contact (tick, vehicle, kind code, other index) with the vehicle's speed before the substep; events
+ * turns the kept contacts into a tuple of collision events and a tuple of their ticks (one event per (tick,
+ * vehicle, kind, other), the fastest, in that order) and forgets them. They return -1 with a Python error set on
+ * failure. */
+int contacts_init(loop_contacts *contacts, PyObject *spec);
+void contacts_clear(loop_contacts *contacts);
+int loop_append_contact(Loop *self, int tick, int vehicle, int kind, int other);
+int contacts_events(loop_contacts *contacts, PyObject **events, PyObject **ticks);
 
 /* The pybullet bodies (fg_bullet_bodies.c). init parses Loop(..., pybullet=(module, clients, vehicles per client,
  * bodies, body kinds, body indices, screen)); the others return -1 with a Python error set on failure. */
@@ -136,7 +164,7 @@ int bullet_connect(Loop *self);                                  /* the b3 clien
 int bullet_read(Loop *self);                                     /* the bodies' states into the raw rows */
 int bullet_switch_ground_pairs(Loop *self);                      /* before a tick */
 int bullet_step(Loop *self);                                     /* the wrenches, then one Bullet step */
-int bullet_contacts(Loop *self, int tick, PyObject *events);     /* after a substep (when the screen allows one) */
+int bullet_contacts(Loop *self, int tick);                      /* after a substep (when the screen allows one) */
 PyObject *bullet_use_c_api(Loop *self, PyObject *api);           /* Loop.use_c_api */
 PyObject *bullet_ground_pairs(Loop *self);                       /* Loop.ground_pairs */
 

@@ -21,21 +21,14 @@ void *loop_pointer(PyObject *value) {
     return value == Py_None ? NULL : PyLong_AsVoidPtr(value);
 }
 
-int loop_append_contact(Loop *self, PyObject *events, int tick, int vehicle, int kind, int other) {
-    PyObject *event = Py_BuildValue("(iiiid)", tick, vehicle, kind, other, self->speed_before[vehicle]);
-    int status = event == NULL || PyList_Append(events, event);
-    Py_XDECREF(event);
-    return status ? -1 : 0;
-}
-
 /* Every contact of the analytic bodies after a substep, vehicle by vehicle. */
-static int rigid_contacts(Loop *self, int tick, PyObject *events) {
+static int rigid_contacts(Loop *self, int tick) {
     rigid_bodies *rigid = &self->rigid;
     for (int i = 0; i < self->n; ++i) {
         int count = fgw_rigid_contacts(rigid->params, self->n, self->group_size, rigid->bodies, i, rigid->obstacles,
                                        rigid->obstacle_count, rigid->kinds, rigid->others);
         for (int k = 0; k < count; ++k) {
-            if (loop_append_contact(self, events, tick, i, rigid->kinds[k], rigid->others[k])) {
+            if (loop_append_contact(self, tick, i, rigid->kinds[k], rigid->others[k])) {
                 return -1;
             }
         }
@@ -62,7 +55,7 @@ static int connect_bodies(Loop *self) {
 }
 
 static int substep(Loop *self, const double *commands, Py_ssize_t stride, const double *noise, int tick, int last,
-                   PyObject *events, int *bad_command) {
+                   int *bad_command) {
     const double *air = self->moving_air ? self->air : NULL;
     for (int i = 0; i < self->n; ++i) {
         const double *v = self->raw + FG_RAW_WIDTH * i + FG_RAW_VELOCITY;
@@ -87,7 +80,7 @@ static int substep(Loop *self, const double *commands, Py_ssize_t stride, const 
         fgw_air_velocity_grouped(self->model, self->n, self->group_size, self->raw, self->thrusts, self->wind_velocity,
                                  self->air);
     }
-    return self->analytic ? rigid_contacts(self, tick, events) : bullet_contacts(self, tick, events);
+    return self->analytic ? rigid_contacts(self, tick) : bullet_contacts(self, tick);
 }
 
 /* Where tick `tick` of the run packs its rows: straight into the trace while it has room (a traced tick's rows are
@@ -165,10 +158,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
         PyErr_SetString(PyExc_ValueError, "the wind needs its noise");
         return NULL;
     }
-    PyObject *events = PyList_New(0);
-    if (events == NULL) {
-        return NULL;
-    }
+    self->contacts.count = 0;
     int bad_command = -1, bad_observer = -1, tick = 0, failed = 0;
     const double *latest = self->packed; /* the states the next tick starts from */
     double least = INFINITY;
@@ -195,7 +185,7 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
         for (int s = 0; s < self->substeps && !failed && bad_command < 0; ++s) {
             const double *substep_noise = noise == NULL ? NULL : noise + 3 * ((size_t)tick * self->substeps + s);
             int last = s == self->substeps - 1;
-            failed = substep(self, commands, stride, substep_noise, tick, last, events, &bad_command);
+            failed = substep(self, commands, stride, substep_noise, tick, last, &bad_command);
         }
         if (failed || bad_command >= 0) {
             break;
@@ -222,21 +212,22 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
         }
     }
     publish_rows(self, latest);
-    if (failed) {
-        Py_DECREF(events);
+    PyObject *events, *event_ticks;
+    if (failed || contacts_events(&self->contacts, &events, &event_ticks)) {
         return NULL;
     }
     if (groups > 0) {
         for (int g = 0; g < groups; ++g) {
             self->separations[g] = sqrt(self->separations[g]);
         }
-        return Py_BuildValue("(iiiNO)", tick, bad_command, bad_observer, events, Py_None);
+        return Py_BuildValue("(iiiNNO)", tick, bad_command, bad_observer, events, event_ticks, Py_None);
     }
-    return Py_BuildValue("(iiiNd)", tick, bad_command, bad_observer, events, sqrt(least));
+    return Py_BuildValue("(iiiNNd)", tick, bad_command, bad_observer, events, event_ticks, sqrt(least));
 }
 
-/* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events, least separation).
- * The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle, or
+/* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events, their ticks, least
+ * separation). The events are the run's collision events and their ticks (of the run) the same-length tuple
+ * (contacts_events). The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle, or
  * when the loop does not measure it); with several vehicle groups it is None, and each group's least separation
  * (inf for a group of one) is in the separations buffer.
  * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick (the hooks stay idle), or
@@ -388,22 +379,30 @@ static int rigid_init(Loop *self, PyObject *arguments) {
     return 0;
 }
 
-/* Loop(n, model, substeps, moving_air, state_every_substep, buffers, wind, tick_dt, measure_separation, *,
+/* Loop(n, model, substeps, moving_air, state_every_substep, buffers, wind, tick_dt, measure_separation, events, *,
  *      pybullet=None, analytic=None, group_size=n, separations=None)
- * with buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses, wind = (fgw_wind or
+ * with events = (the collision event class, its kinds by contact code) (contacts_init), buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses, wind = (fgw_wind or
  * None for a constant wind, state, velocity) addresses or None for still air, and exactly one of the bodies:
  * pybullet (bullet_init) or analytic (rigid_init). measure_separation: run() measures the least distance between
  * vehicle centres of a group (off for vehicles that do not see each other: it reports inf). group_size: the
  * vehicle groups (fg_loop.h); below n, separations is the address of n / group_size doubles. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
     static char *keywords[] = {"n", "model", "substeps", "moving_air", "state_every_substep", "buffers", "wind",
-                               "tick_dt", "measure_separation", "pybullet", "analytic", "group_size", "separations", NULL};
-    PyObject *model, *buffers, *wind, *pybullet = Py_None, *analytic = Py_None, *separations = Py_None;
+                               "tick_dt", "measure_separation", "events", "pybullet", "analytic", "group_size",
+                               "separations", NULL};
+    PyObject *model, *buffers, *wind, *events, *pybullet = Py_None, *analytic = Py_None, *separations = Py_None;
     self->group_size = 0;
-    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "iOippO!Odp|$OOiO", keywords, &self->n, &model, &self->substeps,
+    if (!PyArg_ParseTupleAndKeywords(args, kwargs, "iOippO!OdpO!|$OOiO", keywords, &self->n, &model, &self->substeps,
                                      &self->moving_air, &self->state_every_substep, &PyTuple_Type, &buffers, &wind,
-                                     &self->tick_dt, &self->measure_separation, &pybullet, &analytic, &self->group_size,
-                                     &separations)) {
+                                     &self->tick_dt, &self->measure_separation, &PyTuple_Type, &events, &pybullet,
+                                     &analytic, &self->group_size, &separations)) {
+        return -1;
+    }
+    if (self->contacts.event_type != NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "a Loop is initialised once");
+        return -1;
+    }
+    if (contacts_init(&self->contacts, events)) {
         return -1;
     }
     if (self->n < 1 || self->substeps < 1 || PyTuple_GET_SIZE(buffers) != 8 || (pybullet == Py_None) == (analytic == Py_None)) {
@@ -446,6 +445,7 @@ static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
 
 static void Loop_dealloc(Loop *self) {
     bullet_clear(self);
+    contacts_clear(&self->contacts);
     PyMem_Free(self->rigid.kinds);
     PyMem_Free(self->rigid.others);
     PyTypeObject *type = Py_TYPE(self);
@@ -465,7 +465,7 @@ static PyObject *Loop_use_c_api(Loop *self, PyObject *api) { return bullet_use_c
 static PyObject *Loop_ground_pairs(Loop *self, PyObject *Py_UNUSED(ignored)) { return bullet_ground_pairs(self); }
 
 static PyMethodDef Loop_methods[] = {
-    {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL, "Fly ticks: (ticks flown, bad command, bad observer, events, least separation)."},
+    {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL, "Fly ticks: (ticks flown, bad command, bad observer, events, event ticks, least separation)."},
     {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw rows, then pack them."},
     {"ground_pairs", (PyCFunction)Loop_ground_pairs, METH_NOARGS, "Whether each vehicle's ground pair is on (pybullet)."},
     {"set_controller", (PyCFunction)Loop_set_controller, METH_VARARGS, "Set or remove the controller hook."},

@@ -19,10 +19,28 @@ from formation_gym.envs.world.kernel import address, load_kernel
 from formation_gym.envs.world.rotation import yaw_to_quaternion
 from formation_gym.envs.world.rotors import MotorBank
 from formation_gym.envs.world.spec import AeroEffect, BoxObstacle, CylinderObstacle, SphereObstacle, WorldSpec
-from formation_gym.envs.world.states import PACKED_WIDTH, CollisionKind
-from formation_gym.envs.world.tick_loop import KIND_CODES, Contact
+from formation_gym.envs.world.states import PACKED_WIDTH, CollisionEvent, CollisionKind
+from formation_gym.envs.world.tick_loop import KIND_CODES, KIND_OF_CODE
 from formation_gym.envs.world.wind import WindField
 from formation_gym.vehicles import GRAVITY, VehicleParams
+
+#: One side of a contact seen in a substep, as the oracle lists it: (tick of the run, vehicle, kind code of
+#: :data:`KIND_CODES`, other index (-1 for the ground), the vehicle's speed just before that substep, m/s).
+Contact = tuple[int, int, int, int, float]
+
+
+def collision_events(contacts: list[Contact]) -> list[tuple[int, CollisionEvent]]:
+    """The C loop's rule (``envs/world/tick_loop.py``), in Python: one (tick, event) per (tick, vehicle, kind,
+    other) in that key's order, with the highest speed before a substep in which it was seen."""
+    fastest: dict[tuple[int, int, int, int], float] = {}
+    for tick, vehicle, code, other, speed in contacts:
+        key = (tick, vehicle, code, other)
+        if speed >= fastest.get(key, -1.0):
+            fastest[key] = speed
+    return [
+        (tick, CollisionEvent(vehicle, KIND_OF_CODE[code], other, fastest[tick, vehicle, code, other]))
+        for tick, vehicle, code, other in sorted(fastest)
+    ]
 
 
 def _quaternion_product_map() -> np.ndarray:

@@ -6,9 +6,8 @@ import numpy as np
 import pytest
 
 from formation_gym.envs.world import AeroEffect, Backend, BoxObstacle, CylinderObstacle, SphereObstacle, World, WindSpec, WorldSpec
-from formation_gym.envs.world.tick_loop import collision_events
 
-from .numpy_rk4_oracle import OracleWorld, impact_speed_tolerance
+from .numpy_rk4_oracle import OracleWorld, collision_events, impact_speed_tolerance
 
 #: Every effect, gusty wind and one obstacle of each shape.
 SPEC = WorldSpec(

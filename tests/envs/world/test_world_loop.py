@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from formation_gym.envs.flight import FlightStack, FlightStackConfig
-from formation_gym.envs.world import AeroEffect, Backend, BoxObstacle, World, WindSpec, WorldSpec, bullet_c_api
+from formation_gym.envs.world import (
+    AeroEffect, Backend, BoxObstacle, CollisionEvent, World, WindSpec, WorldSpec, bullet_c_api,
+)
+from formation_gym.envs.world.tick_loop import KIND_CODES
 from formation_gym.errors import ConfigError, NonFiniteInputError
 from formation_gym.firmware import ArmRequest, Mode
 
@@ -92,6 +97,50 @@ def test_ground_contacts_in_a_run_are_reported_per_tick():
         world.step(np.zeros((1, 4)), ticks=5)
         # Assert: one ground event per tick of the run
         assert [event.kind.value for event in world.collisions] == ["ground"] * 5
+
+
+def _crowded_drop(backend: Backend, substeps: int = 1) -> World:
+    """Three vehicles dropped side by side next to a box, touching it, each other and the ground."""
+    world = World(num_vehicles=3, spec=WorldSpec(obstacles=(BoxObstacle((0.9, -1.0, 0.0), (1.6, 1.0, 2.0)),)),
+                  backend=backend, substeps=substeps)
+    world.reset(np.array([[0.0, 0.0, 0.2], [0.6, 0.05, 0.3], [-0.6, 0.0, 0.06]]))  # (collision radius 0.352 m)
+    return world
+
+
+@pytest.mark.parametrize("backend", [Backend.PYBULLET, Backend.ANALYTIC])
+def test_the_loops_collision_events_are_the_frozen_dataclass_its_class_builds(backend):
+    # Arrange: vehicles that touch the ground, a box and each other
+    with _crowded_drop(backend) as world:
+        events = []
+        # Act
+        for _ in range(120):
+            world.step(np.zeros((3, 4)))
+            events += world.collisions
+        # Assert: every kind seen, each event a CollisionEvent like one its class builds, and frozen
+        assert {event.kind.value for event in events} == {"ground", "obstacle", "vehicle"}
+        for event in events:
+            rebuilt = CollisionEvent(event.vehicle, event.kind, event.other_index, event.impact_speed)
+            assert type(event) is CollisionEvent and event == rebuilt and hash(event) == hash(rebuilt)
+            assert repr(event) == repr(rebuilt) and dataclasses.asdict(event) == dataclasses.asdict(rebuilt)
+            with pytest.raises(dataclasses.FrozenInstanceError):
+                event.impact_speed = 0.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("backend", [Backend.PYBULLET, Backend.ANALYTIC])
+def test_a_runs_events_are_its_ticks_events_one_per_contact_in_key_order(backend):
+    # Arrange: the same crowded drop twice, four substeps a tick (a contact is seen in several substeps)
+    with _crowded_drop(backend, substeps=4) as by_run, _crowded_drop(backend, substeps=4) as by_tick:
+        commands = np.zeros((3, 4))
+        # Act: 120 ticks as one run of held commands, and tick by tick
+        _, _, _, run_events, run_ticks, _ = by_run._loop.run(120, commands, None)
+        tick_events: list[tuple[int, CollisionEvent]] = []
+        for tick in range(120):
+            by_tick.step(commands)
+            tick_events += [(tick, event) for event in by_tick.collisions]
+        # Assert: the same events with their ticks, each key once, in (tick, vehicle, kind, other) order
+        assert list(zip(run_ticks, run_events)) == tick_events and run_events
+        keys = [(tick, event.vehicle, KIND_CODES[event.kind], event.other_index) for tick, event in tick_events]
+        assert keys == sorted(set(keys))
 
 
 def test_bad_ticks_and_non_finite_commands_are_refused_before_anything_moves():
