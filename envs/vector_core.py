@@ -264,20 +264,18 @@ class VectorCore(CoreSetup):
         packed = stack.states.packed
         flagged = np.empty(count, dtype=bool)  # an env with a vehicle outcome to report (any_flagged's rule, in C)
         flagged_envs = vehicle_flags(packed, self._low, self._high, status_words, depleted, CRASHED_BIT, flagged)
-        by_env: dict[int, list[CollisionEvent]] = {}
-        for event in collisions:
-            by_env.setdefault(event.vehicle // per_env, []).append(event)
         grounded: list[int] = []
         grounded_mask = self._no_env
-        if every_env and not flagged_envs and not by_env:
+        if every_env and not flagged_envs and not collisions:
             quiet = self._every_env
         else:
             quiet = active & ~flagged
-            if by_env:  # an env whose only contacts are gentle ground contacts stays quiet, marked grounded
-                touched = list(by_env)
-                gentle = [not any(is_collision(event) for event in by_env[env]) for env in touched]
-                grounded = [env for env, kept in zip(touched, gentle) if kept and quiet[env]]
-                quiet[[env for env, kept in zip(touched, gentle) if not kept]] = False
+            if collisions:  # an env whose only contacts are gentle ground contacts stays quiet, marked grounded
+                touched = {event.vehicle // per_env for event in collisions}
+                collided = {event.vehicle // per_env for event in filter(is_collision, collisions)}
+                grounded = sorted(env for env in touched - collided if quiet[env])
+                if collided:
+                    quiet[sorted(collided)] = False
                 if grounded:
                     grounded_mask = np.zeros(count, dtype=bool)
                     grounded_mask[grounded] = True
@@ -298,8 +296,14 @@ class VectorCore(CoreSetup):
         results: dict[int, StepResult] = {}
         if decided_count < stepped:
             context = (status_words.tolist(), depleted.tolist(), time_s.tolist())
-            for env in (active & ~decided).nonzero()[0].tolist():
-                result = results[env] = self._judge(env, by_env.get(env, ()), bool(flagged[env]), *context)
+            judged = (active & ~decided).nonzero()[0].tolist()
+            by_env: dict[int, list[CollisionEvent]] = {env: [] for env in judged}  # their contact events
+            for event in collisions:
+                events = by_env.get(event.vehicle // per_env)
+                if events is not None:
+                    events.append(event)
+            for env in judged:
+                result = results[env] = self._judge(env, by_env[env], bool(flagged[env]), *context)
                 verdicts.put(env, result.verdict)
                 outcomes[env], terminated[env], truncated[env] = result.outcome, result.terminated, result.truncated
                 ended[env] = result.terminated or result.truncated
