@@ -138,15 +138,16 @@ static void in_plane_airspeeds(const fge_power_params *params, int n, const doub
     }
 }
 
-/* The inputs of vehicles first .. last - 1 spread onto their rotors' work rows (of count rotors), for rotor_flow:
- * each rotor's thrust into IDEAL, its vehicle's vertical body airspeed into X and in-plane airspeed (the first MU
- * entry, in_plane_airspeeds) into MU, and its vehicle's parasite power per rotor into PARASITE. */
-static void spread_inputs(const fge_power_params *params, int first, int last, int count, const double *thrusts,
-                          ptrdiff_t thrust_stride, const double *airspeed, ptrdiff_t air_stride, double *work) {
+/* The inputs of the n vehicles spread onto their rotors' work rows, for rotor_flow: each rotor's thrust into IDEAL,
+ * its vehicle's vertical body airspeed into X and in-plane airspeed (the first MU entry, in_plane_airspeeds) into
+ * MU, and its vehicle's parasite power per rotor into PARASITE. */
+static void spread_inputs(const fge_power_params *params, int n, const double *thrusts, ptrdiff_t thrust_stride,
+                          const double *airspeed, ptrdiff_t air_stride, double *work) {
+    int count = 4 * n;
     double *x = work + FGE_X * count, *mu = work + FGE_MU * count;
     double *ideal = work + FGE_IDEAL * count, *parasite = work + FGE_PARASITE * count;
     double parasite_per_rotor = params->parasite_per_rotor;
-    for (int i = first; i < last; ++i) {
+    for (int i = 0; i < n; ++i) {
         const double *air = airspeed + i * air_stride, *thrust_row = thrusts + i * thrust_stride;
         double air_x = air[0], air_y = air[1], air_z = air[2], in_plane = mu[4 * i];
         double speed = sqrt(air_x * air_x + air_y * air_y + air_z * air_z);
@@ -160,16 +161,15 @@ static void spread_inputs(const fge_power_params *params, int first, int last, i
     }
 }
 
-/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL and the axial inflow into LAMBDA of rotors
- * first .. last - 1 (of work rows of count rotors), from the inputs spread_inputs left there. Each rotor's values
- * depend on its own entries alone, so the loop runs several rotors at once (its square roots and divisions
- * overlap, and the compiler's vector lanes each do one rotor's IEEE operations: the same results). */
-static FG_CLONED_FOR("avx") void rotor_flow(const fge_power_params *params, int first, int last, int count,
-                                             double *work) {
+/* The ratios x, mu into X, MU, the static ideal power T v_h into IDEAL and the axial inflow into LAMBDA of the
+ * count rotors, from the inputs spread_inputs left there. Each rotor's values depend on its own entries alone, so
+ * the loop runs several rotors at once (its square roots and divisions overlap, and the compiler's vector lanes
+ * each do one rotor's IEEE operations: the same results). */
+static FG_CLONED_FOR("avx") void rotor_flow(const fge_power_params *params, int count, double *work) {
     double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
     double *restrict lambda = work + FGE_LAMBDA * count, *restrict ideal = work + FGE_IDEAL * count;
     double inv_two_rho_area = params->inv_two_rho_area;
-    for (int k = first; k < last; ++k) {
+    for (int k = 0; k < count; ++k) {
         double thrust = np_max(ideal[k], 0.0);
         double v_h = sqrt(thrust * inv_two_rho_area);
         double inv_v_h = 1.0 / np_max(v_h, MIN_INDUCED_VELOCITY);
@@ -208,7 +208,7 @@ static FG_CLONED_FOR("avx") void rotor_shaft(const fge_power_params *params, int
         double profile_rise = params->profile_rise, loss_factor = params->loss_factor;
         for (int k = 0; k < count; ++k) {
             /* the profile part of the loss rises as 1 + k mu_tip^2, mu_tip = MU lambda_h (momentum.py) */
-            double ratio = lambda[k] + x[k];
+            double ratio = lambda[k] + x[k]; /* power_ratio */
             shaft[k] = (ratio + loss_factor + profile_rise * (mu[k] * mu[k])) * ideal[k] + parasite[k];
         }
         return;
@@ -216,7 +216,7 @@ static FG_CLONED_FOR("avx") void rotor_shaft(const fge_power_params *params, int
     double torque_coefficient = params->torque_coefficient, motor_kv = params->motor_kv;
     double no_load_current = params->no_load_current, winding_resistance = params->winding_resistance;
     for (int k = 0; k < count; ++k) {
-        double ratio = lambda[k] + x[k];
+        double ratio = lambda[k] + x[k]; /* power_ratio */
         double speed = np_max(current[k], 0.0);
         double rotor_shaft = np_max(torque_coefficient * speed * speed * speed + (ratio - 1.0) * ideal[k] + parasite[k],
                                     0.0);
@@ -259,8 +259,8 @@ static void group_power(const fge_power_params *params, int n, int group_size, c
                         ptrdiff_t air_stride, double *work, double *power) {
     int count = 4 * n;
     in_plane_airspeeds(params, n, airspeed, air_stride, work);
-    spread_inputs(params, 0, n, count, thrusts, thrust_stride, airspeed, air_stride, work);
-    rotor_flow(params, 0, count, count, work);
+    spread_inputs(params, n, thrusts, thrust_stride, airspeed, air_stride, work);
+    rotor_flow(params, count, work);
     for (int first = 0; first < n; first += group_size) {
         int last = first + group_size;
         if (runs_glauert(rotor_edgewise(params, 4 * first, 4 * last, count, work))) {
