@@ -227,9 +227,9 @@ static PyObject *fly(Loop *self, int ticks, const double *given, const double *n
 
 /* run(ticks, commands, noise) -> (ticks flown, bad command index, bad observer index, events, their ticks, least
  * separation). The events are the run's collision events and their ticks (of the run) the same-length tuple
- * (contacts_events). The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf for one vehicle, or
- * when the loop does not measure it); with several vehicle groups it is None, and each group's least separation
- * (inf for a group of one) is in the separations buffer.
+ * (contacts_events). The least separation is that of the vehicle centres over the ends of the ticks flown, m (inf
+ * for one vehicle, or when the loop does not measure it); with several vehicle groups it is None, and each group's
+ * least separation (inf for a group of one) is in the separations buffer.
  * commands: (n, 4) rotor speed commands (C-contiguous float64) held over every tick (the hooks stay idle), or
  * None to fly the closed loop (estimator and controller before and observer after each tick); noise: ticks *
  * substeps * 3 unit normals for the wind filter, or None. */
@@ -381,9 +381,10 @@ static int rigid_init(Loop *self, PyObject *arguments) {
 
 /* Loop(n, model, substeps, moving_air, state_every_substep, buffers, wind, tick_dt, measure_separation, events, *,
  *      pybullet=None, analytic=None, group_size=n, separations=None)
- * with events = (the collision event class, its kinds by contact code) (contacts_init), buffers = (raw, speeds, thrusts, air, packed, force, torque, speed_before) addresses, wind = (fgw_wind or
- * None for a constant wind, state, velocity) addresses or None for still air, and exactly one of the bodies:
- * pybullet (bullet_init) or analytic (rigid_init). measure_separation: run() measures the least distance between
+ * with events = (the collision event class, its kinds by contact code) (contacts_init), buffers = (raw, speeds,
+ * thrusts, air, packed, force, torque, speed_before) addresses, wind = (fgw_wind or None for a constant wind, state,
+ * velocity) addresses or None for still air, and exactly one of the bodies: pybullet (bullet_init) or analytic
+ * (rigid_init). measure_separation: run() measures the least distance between
  * vehicle centres of a group (off for vehicles that do not see each other: it reports inf). group_size: the
  * vehicle groups (fg_loop.h); below n, separations is the address of n / group_size doubles. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs) {
@@ -465,7 +466,8 @@ static PyObject *Loop_use_c_api(Loop *self, PyObject *api) { return bullet_use_c
 static PyObject *Loop_ground_pairs(Loop *self, PyObject *Py_UNUSED(ignored)) { return bullet_ground_pairs(self); }
 
 static PyMethodDef Loop_methods[] = {
-    {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL, "Fly ticks: (ticks flown, bad command, bad observer, events, event ticks, least separation)."},
+    {"run", (PyCFunction)(void (*)(void))Loop_run, METH_FASTCALL,
+     "Fly ticks: (ticks flown, bad command, bad observer, events, event ticks, least separation)."},
     {"read", (PyCFunction)Loop_read, METH_NOARGS, "Read the body states into the raw rows, then pack them."},
     {"ground_pairs", (PyCFunction)Loop_ground_pairs, METH_NOARGS, "Whether each vehicle's ground pair is on (pybullet)."},
     {"set_controller", (PyCFunction)Loop_set_controller, METH_VARARGS, "Set or remove the controller hook."},
