@@ -366,14 +366,20 @@ def events_by_vehicle(events: Sequence[CollisionEvent], count: int) -> list[list
     return by_vehicle
 
 
+def inside_arena(row: list[float], arena_low: list[float], arena_high: list[float]) -> bool:
+    """Whether the position of a packed state ``row`` lies in the arena box from ``arena_low`` to ``arena_high``
+    (with its margin, world ENU m; the vector envs' ``vehicle_flags`` applies the same test in C)."""
+    (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
+    return x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high
+
+
 def any_flagged(
     rows: list[list[float]], status: list[int], depleted: list[bool], arena_low: list[float], arena_high: list[float],
 ) -> bool:
     """Whether any vehicle has crashed (firmware ``status`` word), emptied its battery or left the arena box
-    (with its margin, m) that its packed state ``rows`` must stay in: one pass that stops at the first."""
-    (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
+    (:func:`inside_arena`) that its packed state ``rows`` must stay in: one pass that stops at the first."""
     for row, word, empty in zip(rows, status, depleted):
-        if word & CRASHED_BIT or empty or not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high):
+        if word & CRASHED_BIT or empty or not inside_arena(row, arena_low, arena_high):
             return True
     return False
 
@@ -385,8 +391,7 @@ def vehicle_outcomes(
     """Each vehicle's terminal outcome this step, if any, from its collisions (``by_vehicle``: None for none),
     its firmware ``status`` word (crash flag), the arena box (with its margin, m) its packed state ``rows`` must
     stay in, and its battery (:func:`any_flagged` tells first, cheaply, whether any vehicle has one)."""
-    (x_low, y_low, z_low), (x_high, y_high, z_high) = arena_low, arena_high
-    outside = [not (x_low <= row[0] <= x_high and y_low <= row[1] <= y_high and z_low <= row[2] <= z_high) for row in rows]
+    outside = [not inside_arena(row, arena_low, arena_high) for row in rows]
     crashed = [bool(word & CRASHED_BIT) for word in status]
     events = by_vehicle or [[] for _ in status]
     return [outcome_of(tuple(events[i]), crashed[i], outside[i], depleted[i]) for i in range(len(status))]
