@@ -204,15 +204,17 @@ class VectorCore(CoreSetup):
             return
         per_env = self.per_env
         vehicles: list[int] = []
-        positions, yaws = [], []
+        positions, yaws, lows, highs = [], [], [], []
         for env, rng in zip(envs, rngs, strict=True):
             task = self.tasks[env]
             start = task.reset(rng)
-            window = slice(env * per_env, (env + 1) * per_env)
-            self._low[window], self._high[window] = arena_limits(task)
+            low, high = arena_limits(task)
+            lows += [low] * per_env
+            highs += [high] * per_env
             vehicles.extend(self.vehicles_of(env))
             positions.append(start.positions)
             yaws.append(start.yaws)
+        self._low[vehicles], self._high[vehicles] = lows, highs
         self.batch.restarted(envs)
         self.stack.reset_vehicles(vehicles, np.concatenate(positions), np.concatenate(yaws), rngs)
         self._arm_pending[envs] = True
