@@ -31,7 +31,8 @@ Ground and contacts (after every substep):
 The integrator, the floor and the contacts are the world kernel's (``src/fg_rigid.c``); the world's C
 tick loop (:mod:`~formation_gym.envs.world.tick_loop`) steps them for all N vehicles at once. This
 module holds what the kernel reads: the constants (:class:`~formation_gym.envs.world.kernel.RigidParams`),
-the obstacles (:class:`~formation_gym.envs.world.kernel.Obstacle`) and the body rows.
+the obstacles (:class:`~formation_gym.envs.world.kernel.Obstacle`) and the bodies' storage, which only the
+kernel lays out and writes (blocks of bodies transposed for its vector instructions, ``src/fg_rigid.h``).
 """
 
 from __future__ import annotations
@@ -41,15 +42,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from formation_gym.envs.world.kernel import BODY_WIDTH, Obstacle, RigidParams
+from formation_gym.envs.world.kernel import Obstacle, RigidParams, address, load_kernel
 from formation_gym.envs.world.spec import BoxObstacle, CylinderObstacle, SphereObstacle, WorldSpec
 from formation_gym.vehicles import GRAVITY, VehicleParams
 
 #: fgw_obstacle shape codes (src/fg_rigid.h).
 SHAPE_CODES: dict[type, int] = {BoxObstacle: 0, CylinderObstacle: 1, SphereObstacle: 2}
-
-#: Columns of a body row (BODY_WIDTH doubles).
-POSITION, VELOCITY, QUATERNION, RATES = slice(0, 3), slice(3, 6), slice(6, 10), slice(10, 13)
 
 
 def _obstacle(obstacle: BoxObstacle | CylinderObstacle | SphereObstacle) -> Obstacle:
@@ -63,7 +61,7 @@ def _obstacle(obstacle: BoxObstacle | CylinderObstacle | SphereObstacle) -> Obst
 
 
 class AnalyticBackend:
-    """N rigid quads for the kernel's RK4 model: their body rows, constants and the world's obstacles.
+    """N rigid quads for the kernel's RK4 model: their bodies' storage, constants and the world's obstacles.
 
     Args:
         vehicle: Parameters of every vehicle.
@@ -85,26 +83,31 @@ class AnalyticBackend:
         self.obstacles = (Obstacle * max(1, len(spec.obstacles)))(*map(_obstacle, spec.obstacles))
         """The obstacles as the kernel reads them (``fgw_obstacle``; one unused entry when there are none)."""
         self.obstacle_count = len(spec.obstacles)
-        self.bodies = np.zeros((num_vehicles, BODY_WIDTH))
-        """(N, 13) body rows: position, velocity (world ENU), quaternion [x, y, z, w], body rates (FLU)."""
-        self.bodies[:, QUATERNION.stop - 1] = 1.0
+        self._kernel = load_kernel()
+        self.num_vehicles = num_vehicles
+        self.bodies = np.zeros(self._kernel.fgw_rigid_bodies_length(num_vehicles))
+        """The N bodies' states (position, velocity (world ENU), quaternion [x, y, z, w], body rates (FLU)) as the
+        kernel lays them out; written only by the kernel (``fgw_rigid_clear``, ``fgw_rigid_place``, the step)."""
+        self._kernel.fgw_rigid_clear(num_vehicles, address(self.bodies))
 
     def loop_arguments(self) -> tuple[int, int, int, int]:
-        """What the tick loop's ``analytic=`` takes: the addresses of the constants, the body rows and the obstacles,
-        and the obstacle count."""
+        """What the tick loop's ``analytic=`` takes: the addresses of the constants, the bodies' storage and the
+        obstacles, and the obstacle count."""
         return (ctypes.addressof(self.params), int(self.bodies.ctypes.data), ctypes.addressof(self.obstacles),
                 self.obstacle_count)
 
     def reset(self, positions: np.ndarray, quaternions: np.ndarray) -> None:
         """Every body at rest at (N, 3) positions with (N, 4) [x, y, z, w] attitudes."""
-        self.reset_vehicles(range(len(self.bodies)), positions, quaternions)
+        self.reset_vehicles(range(self.num_vehicles), positions, quaternions)
 
     def reset_vehicles(self, indices: Sequence[int], positions: np.ndarray, quaternions: np.ndarray) -> None:
         """The bodies ``indices`` at rest at (K, 3) positions with (K, 4) attitudes; the others untouched."""
-        rows = np.asarray(indices, dtype=int)
-        self.bodies[rows] = 0.0
-        self.bodies[rows, POSITION] = positions
-        self.bodies[rows, QUATERNION] = quaternions
+        rows = np.ascontiguousarray(indices, dtype=np.int64)
+        positions = np.ascontiguousarray(positions, dtype=np.float64).reshape(len(rows), 3)
+        quaternions = np.ascontiguousarray(quaternions, dtype=np.float64).reshape(len(rows), 4)
+        self._kernel.fgw_rigid_place(
+            self.num_vehicles, address(self.bodies), len(rows), address(rows), address(positions), address(quaternions)
+        )
 
     def close(self) -> None:
         """Nothing to release."""

@@ -32,7 +32,7 @@ STATE_WIDTH = 22
 
 class RigidBodyBackend(Protocol):
     """What the world needs of every backend: placing the bodies and releasing them. Stepping is the C tick loop's
-    (:mod:`~formation_gym.envs.world.tick_loop`), on pybullet's bodies or on the analytic model's body rows
+    (:mod:`~formation_gym.envs.world.tick_loop`), on pybullet's bodies or on the analytic model's bodies
     (:class:`~formation_gym.envs.world.analytic_backend.AnalyticBackend`)."""
 
     def reset(self, positions: np.ndarray, quaternions: np.ndarray) -> None:

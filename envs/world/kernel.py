@@ -27,12 +27,7 @@ from formation_gym.envs.world.states import PACKED_WIDTH
 LIBRARY_PATH = extension_path(__file__, "_tick_loop")
 
 #: Must equal FGW_ABI_VERSION in src/fg_world.h.
-ABI_VERSION = 2
-
-#: Doubles per body row of the analytic model (FGW_BODY_WIDTH, src/fg_rigid.h): position, velocity (world ENU),
-#: quaternion [x, y, z, w], body rates (FLU).
-BODY_WIDTH = 13
-
+ABI_VERSION = 3
 
 class RotorParams(ctypes.Structure):
     """fgw_rotor_params: lag gain per step, max rotor speed rad/s, k_F N/(rad/s)^2."""
@@ -108,6 +103,9 @@ _SIGNATURES: dict[str, tuple[type | None, list[type]]] = {
     "fgw_air_velocity": (None, [ctypes.POINTER(Model), ctypes.c_int, _P, _P, _P, _P]),
     "fgw_wind_step": (None, [ctypes.POINTER(Wind), _P, _P, _P]),
     "fgw_wind_output": (None, [ctypes.POINTER(Wind), _P, _P]),
+    "fgw_rigid_bodies_length": (ctypes.c_size_t, [ctypes.c_int]),
+    "fgw_rigid_clear": (None, [ctypes.c_int, _P]),
+    "fgw_rigid_place": (None, [ctypes.c_int, _P, ctypes.c_int, _P, _P, _P]),
 }
 
 

@@ -75,7 +75,7 @@ class TickLoop:
     """The C tick loop over ``bodies``, writing the world's buffers.
 
     Args:
-        bodies: The pybullet client and bodies, or the analytic model's body rows.
+        bodies: The pybullet client and bodies, or the analytic model's bodies.
         model_address: Address of the world's ``fgw_model``.
         substeps: Backend steps per tick.
         buffers: raw (N, 22), speeds (N, 4), thrusts (N, 4), air (N, 3), packed (N, 24), force (N, 3),

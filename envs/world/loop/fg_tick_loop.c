@@ -366,7 +366,7 @@ static int rigid_init(Loop *self, PyObject *arguments) {
     }
     if (rigid->params == NULL || rigid->bodies == NULL || rigid->obstacle_count < 0 ||
         (rigid->obstacle_count > 0 && rigid->obstacles == NULL)) {
-        PyErr_SetString(PyExc_ValueError, "analytic bodies need params, body rows and obstacle_count obstacles");
+        PyErr_SetString(PyExc_ValueError, "analytic bodies need params, the bodies' storage and obstacle_count obstacles");
         return -1;
     }
     size_t room = 1 + (size_t)rigid->obstacle_count + (size_t)self->group_size;

@@ -31,14 +31,14 @@ static inline void rotate(const double *r, const double *v, double *out) {
     }
 }
 
-/* The RK4 stages run on blocks of BLOCK bodies transposed: field k of the block's body b at [k][b], so that the
- * compiler can take several bodies through each operation in one vector instruction. Each body's arithmetic is the
- * same, operation for operation, as on its own row. Every operation runs on all BLOCK lanes, a fixed count the
- * compiler unrolls whole: the lanes past a short block's bodies hold a body at rest (load_block) and are never
- * stored. */
-#define BLOCK 8
+/* The RK4 stages run on the storage's blocks of BLOCK bodies transposed (fg_rigid.h): field k of the block's body b
+ * at [k][b], so that the compiler can take several bodies through each operation in one vector instruction. Each
+ * body's arithmetic is the same, operation for operation, as on its own. Every operation runs on all BLOCK lanes, a
+ * fixed count the compiler unrolls whole: the lanes past the last body hold a body at rest (rest_lanes) and are
+ * never read. */
+#define BLOCK FGW_RIGID_BLOCK
 
-/* Body rows of a block, transposed. */
+/* One block of the body storage. */
 typedef struct {
     double at[FGW_BODY_WIDTH][BLOCK];
 } block_rows;
@@ -48,8 +48,8 @@ typedef struct {
     double at[6][BLOCK];
 } block_wrench;
 
-/* The raw row fields that are no copy of a body row's (world angular velocity, rotation matrix: FG_RAW_ANGULAR_VELOCITY
- * on) of a block's bodies, transposed. */
+/* The raw row fields that are no copy of a body state's (world angular velocity, rotation matrix:
+ * FG_RAW_ANGULAR_VELOCITY on) of a block's bodies, transposed. */
 #define FRAME_WIDTH (FG_RAW_WIDTH - FG_RAW_ANGULAR_VELOCITY)
 typedef struct {
     double at[FRAME_WIDTH][BLOCK];
@@ -157,40 +157,61 @@ static FG_CLONED_FOR("avx") void block_read(const block_rows *state, block_frame
     }
 }
 
-/* The count bodies from bodies[first] on into a block; its lanes past count hold a body at rest, unrotated. */
-static void load_block(const double *bodies, int first, int count, block_rows *state) {
-    for (int b = 0; b < count; ++b) {
-        const double *row = bodies + (size_t)(first + b) * FGW_BODY_WIDTH;
-        for (int k = 0; k < FGW_BODY_WIDTH; ++k) state->at[k][b] = row[k];
+size_t fgw_rigid_bodies_length(int n) {
+    return (size_t)((n + BLOCK - 1) / BLOCK) * FGW_BODY_WIDTH * BLOCK;
+}
+
+/* Lanes `first` on of a block at rest at the origin, unrotated. */
+static void rest_lanes(block_rows *block, int first) {
+    for (int b = first; b < BLOCK; ++b) {
+        for (int k = 0; k < FGW_BODY_WIDTH; ++k) block->at[k][b] = 0.0;
+        block->at[FGW_BODY_QUATERNION + 3][b] = 1.0;
     }
-    for (int b = count; b < BLOCK; ++b) {
-        for (int k = 0; k < FGW_BODY_WIDTH; ++k) state->at[k][b] = 0.0;
-        state->at[FGW_BODY_QUATERNION + 3][b] = 1.0;
+}
+
+void fgw_rigid_clear(int n, double *bodies) {
+    block_rows *blocks = (block_rows *)bodies;
+    for (int first = 0; first < n; first += BLOCK) {
+        rest_lanes(&blocks[first / BLOCK], 0);
+    }
+}
+
+void fgw_rigid_place(int n, double *bodies, int count, const int64_t *indices, const double *positions,
+                     const double *quaternions) {
+    block_rows *blocks = (block_rows *)bodies;
+    for (int k = 0; k < count; ++k) {
+        int64_t i = indices[k];
+        if (i < 0 || i >= n) {
+            continue; /* (Python checks the indices; a stray one writes nothing) */
+        }
+        block_rows *block = &blocks[i / BLOCK];
+        int b = (int)(i % BLOCK);
+        for (int f = 0; f < FGW_BODY_WIDTH; ++f) block->at[f][b] = 0.0;
+        for (int a = 0; a < 3; ++a) block->at[FGW_BODY_POSITION + a][b] = positions[3 * k + a];
+        for (int a = 0; a < 4; ++a) block->at[FGW_BODY_QUATERNION + a][b] = quaternions[4 * k + a];
     }
 }
 
 #if FG_RAW_POSITION != FGW_BODY_POSITION || FG_RAW_VELOCITY != FGW_BODY_VELOCITY || \
     FG_RAW_QUATERNION != FGW_BODY_QUATERNION || FG_RAW_ANGULAR_VELOCITY != FGW_BODY_RATES
-#error "a raw row starts as a body row: position, velocity, quaternion (store_raw copies them whole)"
+#error "a raw row starts as a body's state: position, velocity, quaternion (store_raw copies them whole)"
 #endif
 
-/* The raw rows of the count bodies from bodies[first] on: the body rows' head (position, velocity, quaternion: the
- * raw rows' layout) and the block's frames. */
-static void store_raw(const double *bodies, int first, int count, const block_frames *frames, double *raw) {
+/* The raw rows of the count bodies of a block whose first body is `first`: the head of each body's state
+ * (position, velocity, quaternion: the raw rows' layout) and the block's frames. */
+static void store_raw(const block_rows *block, int first, int count, const block_frames *frames, double *raw) {
     for (int b = 0; b < count; ++b) {
         double *row = raw + (size_t)(first + b) * FG_RAW_WIDTH;
-        memcpy(row, bodies + (size_t)(first + b) * FGW_BODY_WIDTH, FG_RAW_ANGULAR_VELOCITY * sizeof(double));
+        for (int k = 0; k < FG_RAW_ANGULAR_VELOCITY; ++k) row[k] = block->at[k][b];
         for (int k = 0; k < FRAME_WIDTH; ++k) row[FG_RAW_ANGULAR_VELOCITY + k] = frames->at[k][b];
     }
 }
 
-/* The count bodies from bodies[first] on: one block stepped, its rows stored and, with raw, their raw rows. */
-static void step_block(const fgw_rigid_params *params, int first, int count, double *bodies, const double *force,
+/* The block of the count bodies from body `first` on: one RK4 step in place, its lanes past count back at rest and,
+ * with raw, their raw rows. */
+static void step_block(const fgw_rigid_params *params, int first, int count, block_rows *block, const double *force,
                        const double *torque, double *raw) {
-    block_rows state;
     block_wrench wrench;
-    block_frames frames;
-    load_block(bodies, first, count, &state);
     for (int b = 0; b < count; ++b) {
         for (int k = 0; k < 3; ++k) {
             wrench.at[k][b] = force[3 * (first + b) + k];
@@ -200,32 +221,31 @@ static void step_block(const fgw_rigid_params *params, int first, int count, dou
     for (int b = count; b < BLOCK; ++b) { /* the bodies at rest of a short block's lanes past count */
         for (int k = 0; k < 6; ++k) wrench.at[k][b] = 0.0;
     }
-    block_step(params, &state, &wrench);
-    for (int b = 0; b < count; ++b) {
-        double *row = bodies + (size_t)(first + b) * FGW_BODY_WIDTH;
-        for (int k = 0; k < FGW_BODY_WIDTH; ++k) row[k] = state.at[k][b];
+    block_step(params, block, &wrench);
+    if (count < BLOCK) {
+        rest_lanes(block, count); /* (gravity moved them) */
     }
     if (raw != NULL) {
-        block_read(&state, &frames);
-        store_raw(bodies, first, count, &frames, raw);
+        block_frames frames;
+        block_read(block, &frames);
+        store_raw(block, first, count, &frames, raw);
     }
 }
 
 void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque,
                     double *raw) {
+    block_rows *blocks = (block_rows *)bodies;
     for (int first = 0; first < n; first += BLOCK) {
-        step_block(params, first, n - first < BLOCK ? n - first : BLOCK, bodies, force, torque, raw);
+        step_block(params, first, n - first < BLOCK ? n - first : BLOCK, &blocks[first / BLOCK], force, torque, raw);
     }
 }
 
 void fgw_rigid_read(int n, const double *bodies, double *raw) {
+    const block_rows *blocks = (const block_rows *)bodies;
     for (int first = 0; first < n; first += BLOCK) {
-        int count = n - first < BLOCK ? n - first : BLOCK;
-        block_rows state;
         block_frames frames;
-        load_block(bodies, first, count, &state);
-        block_read(&state, &frames);
-        store_raw(bodies, first, count, &frames, raw);
+        block_read(&blocks[first / BLOCK], &frames);
+        store_raw(&blocks[first / BLOCK], first, n - first < BLOCK ? n - first : BLOCK, &frames, raw);
     }
 }
 
@@ -247,9 +267,16 @@ static int touches(const fgw_obstacle *obstacle, const double *p, double r, doub
     }
 }
 
+/* Body i's position (3, m) out of the storage. */
+static void body_position(const double *bodies, int i, double *position) {
+    const block_rows *block = (const block_rows *)bodies + i / BLOCK;
+    for (int a = 0; a < 3; ++a) position[a] = block->at[FGW_BODY_POSITION + a][i % BLOCK];
+}
+
 int fgw_rigid_contacts(const fgw_rigid_params *params, int n, int group_size, const double *bodies, int i,
                        const fgw_obstacle *obstacles, int obstacle_count, int *kinds, int *others) {
-    const double *p = bodies + (size_t)i * FGW_BODY_WIDTH + FGW_BODY_POSITION;
+    double p[3];
+    body_position(bodies, i, p);
     double r = params->radius, h = params->half_height;
     int count = 0;
     if (params->ground && p[2] <= h + GROUND_CONTACT_SLACK_M) {
@@ -267,7 +294,8 @@ int fgw_rigid_contacts(const fgw_rigid_params *params, int n, int group_size, co
     }
     int first = i - i % group_size, last = first + group_size < n ? first + group_size : n;
     for (int j = first; j < last; ++j) {
-        const double *q = bodies + (size_t)j * FGW_BODY_WIDTH + FGW_BODY_POSITION;
+        double q[3];
+        body_position(bodies, j, q);
         if (j != i && hypot(p[0] - q[0], p[1] - q[1]) <= 2.0 * r && fabs(p[2] - q[2]) <= 2.0 * h) {
             kinds[count] = FGW_CONTACT_VEHICLE;
             others[count++] = j;

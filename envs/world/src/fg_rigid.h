@@ -5,8 +5,13 @@
  * Part of the world kernel (compiled once, into the tick loop's extension; fg_world.h): the loop calls these
  * functions directly, Python sets the two structs (their sizes are checked at load).
  *
- * SI units; world ENU, body FLU; quaternions [x, y, z, w] body -> world. Body rows are FGW_BODY_WIDTH doubles:
- * position, velocity (world), quaternion, body rates (FLU). No allocation, statics, globals or I/O.
+ * SI units; world ENU, body FLU; quaternions [x, y, z, w] body -> world. A body's state is FGW_BODY_WIDTH doubles:
+ * position, velocity (world), quaternion, body rates (FLU). The bodies are held in blocks of FGW_RIGID_BLOCK,
+ * transposed, so that each RK4 operation takes a block's bodies at once in vector instructions with no copy in or
+ * out: body i is lane i % FGW_RIGID_BLOCK of block i / FGW_RIGID_BLOCK, and field k of lane b of a block is its
+ * double k * FGW_RIGID_BLOCK + b; the lanes of the last block past n hold a body at rest, never read. Python
+ * allocates fgw_rigid_bodies_length(n) doubles and writes them only through fgw_rigid_clear and fgw_rigid_place.
+ * No allocation, statics, globals or I/O.
  */
 #ifndef FG_RIGID_H
 #define FG_RIGID_H
@@ -16,12 +21,15 @@
 
 #include "fg_boundary.h"
 
-/* Doubles per body row, and where each field starts in one. */
+/* Doubles per body state, and where each field starts in one. */
 #define FGW_BODY_WIDTH 13
 #define FGW_BODY_POSITION 0
 #define FGW_BODY_VELOCITY 3
 #define FGW_BODY_QUATERNION 6
 #define FGW_BODY_RATES 10
+
+/* Bodies per block of the body storage (above). */
+#define FGW_RIGID_BLOCK 8
 
 /* Contact kind codes (envs/world/tick_loop.py KIND_CODES) and obstacle shape codes (analytic_backend.py). */
 enum { FGW_CONTACT_GROUND = 0, FGW_CONTACT_OBSTACLE = 1, FGW_CONTACT_VEHICLE = 2 };
@@ -50,6 +58,17 @@ typedef struct {
 /* The struct sizes Python checks (world kernel layout queries). */
 FG_API size_t fgw_rigid_params_size(void);
 FG_API size_t fgw_obstacle_size(void);
+
+/* Doubles that the storage of n bodies takes (whole blocks). */
+FG_API size_t fgw_rigid_bodies_length(int n);
+
+/* Every lane of the storage of n bodies at rest at the origin, unrotated. */
+FG_API void fgw_rigid_clear(int n, double *bodies);
+
+/* The count bodies indices[0 .. count - 1] (each in [0, n)) at rest at positions (count x 3, m) with quaternions
+ * (count x 4); the others untouched. */
+FG_API void fgw_rigid_place(int n, double *bodies, int count, const int64_t *indices, const double *positions,
+                            const double *quaternions);
 
 /* One RK4 substep of every body under the body force (n x 3, N) and torque (n x 3, N m), then the quaternion
  * renormalised and, with a ground, the floor: a centre below half_height is put at half_height and, if it was

@@ -19,7 +19,7 @@
 #include "fg_boundary.h"
 
 /* The version of this interface (the structs below and the functions' meaning); kernel.py mirrors it. */
-#define FGW_ABI_VERSION 2u
+#define FGW_ABI_VERSION 3u
 
 /* What formation_gym/c_libraries.py checks at load (fg_boundary.h): the ABI version, the size of every struct
  * Python mirrors, and the row widths compiled in. */
