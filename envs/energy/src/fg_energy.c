@@ -52,7 +52,7 @@ static int runs_glauert(edgewise_flags flags) {
 
 /* Before the Glauert iteration of rotors first .. last - 1 (of work rows of count rotors): LAMBDA clipped to its
  * upper bound and FLOOR, and the first ARG. */
-static void glauert_start(int count, int first, int last, double *work) {
+static FG_CLONED_FOR("avx") void glauert_start(int count, int first, int last, double *work) {
     const double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
     double *restrict lambda = work + FGE_LAMBDA * count, *restrict floor = work + FGE_FLOOR * count;
     double *restrict arg = work + FGE_ARG * count;
@@ -81,10 +81,12 @@ int fge_inflow_start(int count, int has_mu, double *work) {
     return 1;
 }
 
-/* One Newton step (fge_inflow_newton) on rotors first .. last - 1. */
-static void newton_step(int count, int first, int last, double *work) {
-    const double *x = work + FGE_X * count, *mu = work + FGE_MU * count, *floor = work + FGE_FLOOR * count;
-    double *lambda = work + FGE_LAMBDA * count, *arg = work + FGE_ARG * count;
+/* One Newton step (fge_inflow_newton) on rotors first .. last - 1, each on its own (as rotor_flow: four rotors in
+ * one vector instruction with AVX). */
+static FG_CLONED_FOR("avx") void newton_step(int count, int first, int last, double *work) {
+    const double *restrict x = work + FGE_X * count, *restrict mu = work + FGE_MU * count;
+    const double *restrict floor = work + FGE_FLOOR * count;
+    double *restrict lambda = work + FGE_LAMBDA * count, *restrict arg = work + FGE_ARG * count;
     for (int k = first; k < last; ++k) {
         double through = x[k] + lambda[k];
         double flow_sq = through * through + mu[k] * mu[k];
@@ -261,12 +263,20 @@ static void group_power(const fge_power_params *params, int n, int group_size, c
     in_plane_airspeeds(params, n, airspeed, air_stride, work);
     spread_inputs(params, n, thrusts, thrust_stride, airspeed, air_stride, work);
     rotor_flow(params, count, work);
-    for (int first = 0; first < n; first += group_size) {
-        int last = first + group_size;
-        if (runs_glauert(rotor_edgewise(params, 4 * first, 4 * last, count, work))) {
+    /* Each group decides by its own rotors whether they take the Glauert iteration (it leaves MU unchanged, so the
+     * order of the decisions does not matter). A run of consecutive groups that take it is iterated as one range,
+     * step by step: each rotor's operations are its own, so the result is each group's, and the rotors' chains of
+     * logarithms and divisions overlap over the whole run. */
+    for (int first = 0; first < n;) {
+        int last = first;
+        while (last < n && runs_glauert(rotor_edgewise(params, 4 * last, 4 * (last + group_size), count, work))) {
+            last += group_size;
+        }
+        if (last > first) {
             glauert_start(count, 4 * first, 4 * last, work);
             glauert_steps(count, 4 * first, 4 * last, work);
         }
+        first = last > first ? last : first + group_size;
     }
     rotor_power(params, n, speeds, speed_stride, work, power);
 }

@@ -147,6 +147,26 @@ def test_energy_meter_groups_are_accounted_as_meters_of_their_own():
     assert grouped_meter.energy_wh[1] != fleet.energy_wh[1]
 
 
+@pytest.mark.parametrize("group_size", [1, 2])
+def test_energy_meter_runs_of_edgewise_groups_are_accounted_as_meters_of_their_own(group_size):
+    # Arrange: eight vehicles, all edgewise but the fourth (nearly axial), so that runs of consecutive edgewise
+    # groups (iterated as one range) sit around an axial one
+    thrust, speed, air = random_ticks(8, 20)
+    air[:, 3, :2] = 3e-6
+    meter = make_meter(8)
+    grouped = meter.group_kernel_meter(group_size)
+    alone = [make_meter(group_size) for _ in range(8 // group_size)]
+    # Act
+    for k in range(20):
+        rows = packed_rows(thrust[k], speed[k], air[k])
+        assert meter_tick(meter, grouped, rows) == -1
+        for g, own in enumerate(alone):
+            meter_tick(own, own.kernel_meter, rows[g * group_size : (g + 1) * group_size])
+    # Assert: bit for bit each group's own meter
+    for values in ("energy_wh", "soc", "power_w"):
+        np.testing.assert_array_equal(getattr(meter, values), np.concatenate([getattr(m, values) for m in alone]))
+
+
 def test_energy_meter_groups_after_a_refused_vehicle_are_not_accounted():
     thrust, speed, air = random_ticks(4, 1)
     meter = make_meter(4)
