@@ -73,7 +73,7 @@ FG_API void fgw_rigid_place(int n, double *bodies, int count, const int64_t *ind
 /* One RK4 substep of every body under the body force (n x 3, N) and torque (n x 3, N m), then the quaternion
  * renormalised and, with a ground, the floor: a centre below half_height is put at half_height and, if it was
  * moving down, its velocity is zeroed (rates and attitude are untouched). With raw (else NULL), the stepped bodies'
- * raw rows, as fgw_rigid_read writes them, while the step holds the bodies. */
+ * raw rows, as fgw_rigid_read writes them, from each block just stepped. */
 void fgw_rigid_step(const fgw_rigid_params *params, int n, double *bodies, const double *force, const double *torque,
                     double *raw);
 
