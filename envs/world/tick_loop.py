@@ -159,9 +159,10 @@ class TickLoop:
         idle), or the closed loop (estimator, controller and observer) when ``None``; ``noise`` holds the wind
         filter's ticks * substeps * 3 unit normals. It returns the whole ticks flown, the flat index of a non-finite
         command or -1, the vehicle whose observer input was not finite or -1, the run's collision events and the
-        tick of each (two tuples of one length, module docstring), and the least distance between two vehicle centres at the ends of the ticks, m (inf for one vehicle, or unmeasured);
-        with several vehicle groups None, each group's least distance (inf for a group of one) then being in
-        ``separations``. The C method itself: a step crosses no Python frame here."""
+        tick of each (two tuples of one length, module docstring), and the least distance between two vehicle
+        centres at the ends of the ticks, m (inf for one vehicle, or unmeasured); with several vehicle groups None,
+        each group's least distance (inf for a group of one) then being in ``separations``. The C method itself: a
+        step crosses no Python frame here."""
 
     def _use_c_api_where_found(self) -> None:
         backend = self._pybullet
