@@ -43,6 +43,7 @@ field would be shared by every env); ``render_mode`` is not offered.
 from __future__ import annotations
 
 import dataclasses
+import operator
 from collections.abc import Sequence
 from typing import Any
 
@@ -265,21 +266,37 @@ def vector_infos(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """One info dict per row in Gymnasium's vector layout: per key an array over the rows (bool, int64 or float64
     where every row's value is one, else an object array; rows without the key read None there) and its mask
     ``"_" + key``."""
-    first = rows[0].keys()
-    if all(row.keys() == first for row in rows):  # the usual case: every row has the same keys
-        keys, masks = list(first), None
-    else:
-        keys = list(dict.fromkeys(key for row in rows for key in row))
-        masks = {key: np.array([key in row for row in rows]) for key in keys}
-    everywhere = np.ones(len(rows), dtype=bool)
-    infos: dict[str, Any] = {}
+    keys = list(rows[0])
+    table = _same_keys_table(rows, keys)
+    if table is not None:  # the usual case: every row has the same keys; one tuple of values per key
+        everywhere = np.ones(len(rows), dtype=bool)
+        infos: dict[str, Any] = {}
+        for key, values in zip(keys, zip(*table)):
+            infos[key] = column(values)
+            infos[f"_{key}"] = everywhere
+        return infos
+    keys = list(dict.fromkeys(key for row in rows for key in row))
+    infos = {}
     for key in keys:
-        infos[key] = column([row[key] for row in rows] if masks is None else [row.get(key) for row in rows])
-        infos[f"_{key}"] = everywhere if masks is None else masks[key]
+        infos[key] = column([row.get(key) for row in rows])
+        infos[f"_{key}"] = np.array([key in row for row in rows])
     return infos
 
 
-def column(values: list[Any]) -> np.ndarray:
+def _same_keys_table(rows: list[dict[str, Any]], keys: list[str]) -> list[tuple[Any, ...]] | None:
+    """Each row's values of ``keys``, in their order, when every row has exactly those keys (else None): a row with
+    each of them and as many entries has no other."""
+    if any(len(row) != len(keys) for row in rows):
+        return None
+    getter = operator.itemgetter(*keys)
+    try:
+        table = [getter(row) for row in rows]
+    except KeyError:
+        return None
+    return table if len(keys) > 1 else [(value,) for value in table]
+
+
+def column(values: Sequence[Any]) -> np.ndarray:
     """``values`` as an array: bool, int64 or float64 where every value is of that kind, else an object array."""
     kinds = set(map(type, values))
     if kinds <= {bool, np.bool_}:

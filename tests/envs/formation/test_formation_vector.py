@@ -1,6 +1,6 @@
 """The formation vector env (envs/formation/vector.py): each env flies bit for bit as the formation env made alone
 with its seed (observations, rewards, terminations, truncations, infos) through autoresets and collisions; the
-agents x envs layout; the argument checks; the SB3 adapter."""
+agents x envs layout; the argument checks; the SB3 adapter; the info layout of the rows."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import pytest
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 import formation_gym
+from formation_gym.envs.formation.vector import vector_infos
 from formation_gym.errors import ConfigError, UnknownEnvError
 
 #: Target offset (world ENU, m) in a formation observation (the own block's, envs/observations.py).
@@ -141,3 +142,26 @@ def test_sb3_steps_the_formation_vector_env_through_the_adapter():
         assert all(info["terminal_observation"].shape == observations[0].shape for info in infos)
     finally:
         venv.close()
+
+
+def test_vector_infos_lays_rows_out_as_columns_with_masks():
+    # Arrange: rows with the same keys (in any order), rows of one key, and rows whose keys differ
+    same = [{"x": 1.0, "n": 2, "ok": True, "what": "a"}, {"n": 3, "x": 0.5, "ok": False, "what": None}]
+    one = [{"x": 1.0}, {"x": 2.5}]
+    ragged = [{"x": 1.0, "only_first": 7}, {"x": 2.0, "only_second": (1, 2)}]
+    longer = [{"x": 1.0}, {"x": 2.0, "y": 3.0}]
+    # Act
+    infos_same, infos_one, infos_ragged = vector_infos(same), vector_infos(one), vector_infos(ragged)
+    infos_longer = vector_infos(longer)
+    # Assert: typed columns and all-True masks, in the first row's key order
+    assert list(infos_same) == ["x", "_x", "n", "_n", "ok", "_ok", "what", "_what"]
+    assert infos_same["x"].dtype == np.float64 and infos_same["x"].tolist() == [1.0, 0.5]
+    assert infos_same["n"].dtype == np.int64 and infos_same["ok"].dtype == bool
+    assert infos_same["what"].dtype == object and infos_same["what"].tolist() == ["a", None]
+    assert all(infos_same[f"_{key}"].all() for key in ("x", "n", "ok", "what"))
+    assert infos_one["x"].tolist() == [1.0, 2.5] and infos_one["_x"].tolist() == [True, True]
+    # Assert: a key some rows lack reads None there, and its mask says which rows carry it
+    assert infos_ragged["only_first"].tolist() == [7, None] and infos_ragged["_only_first"].tolist() == [True, False]
+    assert infos_ragged["only_second"].tolist() == [None, (1, 2)]
+    assert infos_ragged["_only_second"].tolist() == [False, True] and infos_ragged["_x"].all()
+    assert infos_longer["y"].tolist() == [None, 3.0] and infos_longer["_y"].tolist() == [False, True]
