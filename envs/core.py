@@ -167,7 +167,9 @@ class CoreSetup:
         )
         self.agent_hz = options.agent_hz
         self.ticks_per_step = ticks_per_agent_step(self.stack, options.agent_hz)
-        self.stack.controller.set_packet_period(self.ticks_per_step * self.stack.dt)  # one packet per agent step
+        self.step_s = self.ticks_per_step * self.stack.dt
+        """An agent step, s (the clocks add it step by step)."""
+        self.stack.controller.set_packet_period(self.step_s)  # one packet per agent step
         self.codec = ActionCodec(self.action_type, self.stack.vehicle, self.stack.controller, task.arena())
 
     def require_open(self, what: str) -> None:
@@ -212,7 +214,7 @@ class FlightCore(CoreSetup):
     def horizon_steps(self) -> int:
         """Agent steps of an episode that runs to truncation: the time limit at the agent rate (or ``max_steps``,
         if set and sooner), counted as :meth:`advance` counts time."""
-        steps = horizon_steps(self.ticks_per_step * self.stack.dt, self.time_limit_s)
+        steps = horizon_steps(self.step_s, self.time_limit_s)
         return steps if self.max_steps is None else min(steps, self.max_steps)
 
     def reset(self, rng: np.random.Generator) -> VehicleStates:
@@ -263,7 +265,7 @@ class FlightCore(CoreSetup):
         stack = self.stack
         collisions = stack.run(self.ticks_per_step)
         self.steps += 1
-        self.time_s = time_s = self.time_s + self.ticks_per_step * stack.dt
+        self.time_s = time_s = self.time_s + self.step_s
         states = stack.states
         verdict = self.task.evaluate(time_s, states, collisions, stack.trace)
         status = stack.controller.status.tolist()

@@ -177,7 +177,7 @@ class VectorCore(CoreSetup):
         self.batch = batch
         self.num_envs = len(tasks)
         self.per_env = per_env
-        self.horizon_steps = horizon_steps(self.ticks_per_step * self.stack.dt, self.time_limit_s)
+        self.horizon_steps = horizon_steps(self.step_s, self.time_limit_s)
         self.time_s = np.zeros(self.num_envs)
         """(M,) seconds since each env's last reset (summed step by step, as :class:`FlightCore` sums its clock)."""
         self._arm_pending = np.ones(self.num_envs, dtype=bool)
@@ -258,9 +258,9 @@ class VectorCore(CoreSetup):
         stepped = np.count_nonzero(active)
         every_env = stepped == count
         if every_env:
-            time_s += self.ticks_per_step * stack.dt
+            time_s += self.step_s
         else:
-            np.add(time_s, self.ticks_per_step * stack.dt, out=time_s, where=active)
+            np.add(time_s, self.step_s, out=time_s, where=active)
         status_words = stack.status
         depleted = stack.meter.depleted
         packed = stack.states.packed

@@ -455,8 +455,11 @@ class World:
         if least is None:  # several vehicle groups: each one's (groups of one vehicle: a shared array of inf)
             least = self._single_separation if self.group_size == 1 else _read_only(self._separations.copy())
         self.time += flown * self.dt
-        last = flown - 1  # the events of the last tick flown (ordered by tick)
-        self.collisions = every[bisect.bisect_left(ticks_seen, last):bisect.bisect_right(ticks_seen, last)]
+        if every:  # the events of the last tick flown (ordered by tick)
+            last = flown - 1
+            self.collisions = every[bisect.bisect_left(ticks_seen, last):bisect.bisect_right(ticks_seen, last)]
+        else:
+            self.collisions = every
         self._publish()
         if bad_command >= 0 or bad_observer >= 0:
             what = "rotor command of the controller" if bad_command >= 0 else "rotor state (thrusts, speeds, airspeed) of vehicle"
