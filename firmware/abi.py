@@ -286,13 +286,12 @@ class Waypoint(ctypes.Structure):
 
 
 class Batch(ctypes.Structure):
-    """fg_batch: n instances and the addresses of their vehicle-state, command and output arrays
-    (owned by the :class:`~formation_gym.firmware.FlightController`), and the state-row stride in doubles."""
+    """fg_batch: n instances and the addresses of their command and output arrays (owned by the
+    :class:`~formation_gym.firmware.FlightController`), and the state-row stride in doubles."""
 
     _fields_ = [
         ("n", ctypes.c_int32),
         ("instances", ctypes.c_void_p),
-        ("vehicles", ctypes.c_void_p),
         ("commands", ctypes.c_void_p),
         ("outputs", ctypes.c_void_p),
         ("row_stride", ctypes.c_ssize_t),

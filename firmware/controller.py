@@ -145,7 +145,9 @@ class FlightController:
             ctypes.c_void_p(self.commands.ctypes.data),
             ctypes.c_void_p(self.outputs.ctypes.data),
         )
-        self.kernel_batch = abi.Batch(num_vehicles, *(pointer.value for pointer in self._pointers[1:]), 0)
+        self.kernel_batch = abi.Batch(
+            num_vehicles, self._instances.ctypes.data, self.commands.ctypes.data, self.outputs.ctypes.data, 0
+        )
         """The instances as ``fg_step_rows`` sees them (``fg_batch``), for C code that steps the firmware
         from the world's packed states; its ``row_stride`` is the caller's to set."""
         self._command_fields = {name: self.commands[name] for name in COMMAND_DTYPE.names}

@@ -256,17 +256,23 @@ uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, const f
     return output->status;
 }
 
+/* fg_step_rows reads a vehicle state as the first doubles of a row: its struct must be just those 13 doubles. */
+typedef char fg_vehicle_state_is_13_doubles[sizeof(fg_vehicle_state) == 13 * sizeof(double) ? 1 : -1];
+
 uint32_t fg_step_rows(void *batch, const double *rows)
 {
-    fg_batch *b = (fg_batch *)batch;
+    const fg_batch *b = (const fg_batch *)batch;
+    uint32_t status = 0;
     int32_t i;
-    if (b == NULL || rows == NULL || b->vehicles == NULL) {
+    if (b == NULL || rows == NULL || b->instances == NULL || b->commands == NULL || b->outputs == NULL) {
         return FG_STATUS_NOT_INITIALISED;
     }
     for (i = 0; i < b->n; ++i) {
-        memcpy(&b->vehicles[i], rows + i * b->row_stride, sizeof(fg_vehicle_state));
+        /* The row's head is the vehicle state (13 doubles without padding), read where it lies. */
+        const fg_vehicle_state *vehicle = (const fg_vehicle_state *)(rows + i * b->row_stride);
+        status |= fg_step(&b->instances[i], vehicle, &b->commands[i], &b->outputs[i]);
     }
-    return fg_step_batch(b->n, b->instances, b->vehicles, b->commands, b->outputs);
+    return status;
 }
 
 uint32_t fg_step_batch(int32_t n, fg_instance *instances, const fg_vehicle_state *vehicles,

@@ -54,20 +54,19 @@ FG_API uint32_t fg_step(fg_instance *instance, const fg_vehicle_state *vehicle, 
 FG_API uint32_t fg_step_batch(int32_t n, fg_instance *instances, const fg_vehicle_state *vehicles,
                               const fg_command *commands, fg_output *outputs);
 
-/* n instances with their vehicle-state, command and output arrays, for fg_step_rows. */
+/* n instances with their command and output arrays, for fg_step_rows. */
 typedef struct {
     int32_t n;
     fg_instance *instances;
-    fg_vehicle_state *vehicles;
     const fg_command *commands;
     fg_output *outputs;
     ptrdiff_t row_stride; /* doubles between two vehicles' state rows */
 } fg_batch;
 
 /* fg_step_batch from state rows whose first 13 doubles are an fg_vehicle_state (position, velocity,
- * quaternion, body rates; the world's packed states are laid out so, fg_boundary.h), copied into
- * batch->vehicles. The world's C tick loop calls it as its controller hook:
- * fg_step_rows(void *batch, const double *rows), with `batch` an fg_batch. */
+ * quaternion, body rates; the world's packed states are laid out so, fg_boundary.h), each read in its row.
+ * The world's C tick loop calls it as its controller hook: fg_step_rows(void *batch, const double *rows),
+ * with `batch` an fg_batch. */
 FG_API fg_controller_fn fg_step_rows;
 
 /* Save/restore the whole mutable state (fg_state_size() bytes, a memcpy). fg_set_state restores only a

@@ -78,7 +78,12 @@ static inline double fg_norm3(const double v[3])
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-/* Scale the n-vector v in place so that its norm is at most limit; 1 if it was scaled. */
+/* Scale the n-vector v in place so that its norm is at most limit; 1 if it was scaled.
+ *
+ * The square root is skipped where the squared norm is below limit^2 for certain: the bound, limit * limit
+ * shrunk by 2^-51 (two roundings of 2^-53 each cannot raise it to the exact limit^2), is below limit^2, and a
+ * correctly rounded square root of a value below limit^2 is at most limit. So the early return is taken only
+ * where the comparison with the root would take it too, and a NaN (every comparison false) goes on to it. */
 static inline int fg_limit_norm(double *v, int n, double limit)
 {
     double sum = 0.0;
@@ -86,6 +91,9 @@ static inline int fg_limit_norm(double *v, int n, double limit)
     int i;
     for (i = 0; i < n; ++i) {
         sum += v[i] * v[i];
+    }
+    if (limit > 0.0 && sum < limit * limit * (1.0 - 0x1p-51)) {
+        return 0;
     }
     norm = sqrt(sum);
     if (norm <= limit) {
