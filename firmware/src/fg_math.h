@@ -59,17 +59,16 @@ static inline double fg_wrap_angle(double angle)
     return wrapped - FG_PI;
 }
 
-/* 1 if every one of the n values is finite and |value| <= bound, else 0. */
+/* 1 if every one of the n values is finite and |value| <= bound, else 0. Every value is compared (a NaN fails
+ * its comparison), without a branch per value: the controller checks each vehicle state so every tick. */
 static inline int fg_all_within(const double *values, int n, double bound)
 {
+    int within = 1;
     int i;
     for (i = 0; i < n; ++i) {
-        /* The negated comparison is also true for NaN. */
-        if (!(fabs(values[i]) <= bound)) {
-            return 0;
-        }
+        within &= fabs(values[i]) <= bound;
     }
-    return 1;
+    return within;
 }
 
 /* Euclidean norm of a 3-vector. */

@@ -81,10 +81,10 @@ fg_param_field fg_validate_params(const fg_params *p)
 int fg_validate_vehicle_state(const fg_vehicle_state *state, double *quaternion_norm)
 {
     double norm;
-    if (!fg_all_within(state->position, 3, FG_INPUT_MAX_ABS_POSITION_M) ||
-        !fg_all_within(state->velocity, 3, FG_INPUT_MAX_ABS_VELOCITY_MPS) ||
-        !fg_all_within(state->body_rates, 3, FG_INPUT_MAX_ABS_RATE_RADPS) ||
-        !fg_all_within(state->quaternion, 4, FG_INPUT_MAX_QUATERNION_NORM)) {
+    if (!(fg_all_within(state->position, 3, FG_INPUT_MAX_ABS_POSITION_M) &
+          fg_all_within(state->velocity, 3, FG_INPUT_MAX_ABS_VELOCITY_MPS) &
+          fg_all_within(state->body_rates, 3, FG_INPUT_MAX_ABS_RATE_RADPS) &
+          fg_all_within(state->quaternion, 4, FG_INPUT_MAX_QUATERNION_NORM))) {
         return 0;
     }
     norm = sqrt(state->quaternion[0] * state->quaternion[0] + state->quaternion[1] * state->quaternion[1] +
