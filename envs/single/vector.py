@@ -12,7 +12,8 @@ Gymnasium 1.x semantics: ``reset(seed=s)`` seeds env i with ``s + i`` (a list
 seeds each env), observations, rewards, terminations and truncations are
 arrays over the envs, and ``info`` is in the vector layout (``info[key]`` an
 array over the envs, ``info["_" + key]`` a mask of the envs that carry it: every env carries every key, so
-the masks are one read-only array of True).
+the masks are one read-only array of True). The entries that nothing set on a step (no collisions, not on
+the ground, no outcome or completion) are likewise shared read-only arrays; a step that sets one makes it anew.
 Autoreset: ``autoreset_mode`` NEXT_STEP (Gymnasium's default: the step after an
 env's episode ended returns its reset observation, reward 0, and ignores its
 action) or SAME_STEP (the ending step returns the reset observation, the last
@@ -85,11 +86,14 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         self.writer = self.layout.writer(core.stack.world.spec.obstacles)
         self._init_vector(core, mode, self.layout.box_space(), rows=num_envs, episodes=num_envs)
         self._target_position = self._target_velocity = np.zeros((num_envs, 3))  # each env's target, world ENU m, m/s
-        self._no_collisions = np.empty(num_envs, dtype=object)
-        self._no_collisions.fill(())
-        every_env = np.ones(num_envs, dtype=bool)
-        every_env.setflags(write=False)
-        self._masks = dict.fromkeys(MASK_KEYS, every_env)
+        no_collisions = np.empty(num_envs, dtype=object)
+        no_collisions.fill(())  # () for each env (immutable, so shared)
+        self._no_collisions = _read_only(no_collisions)
+        self._none = _read_only(np.empty(num_envs, dtype=object))
+        """No env's outcome or completion (None each)."""
+        self._nowhere = _read_only(np.zeros(num_envs, dtype=bool))
+        """No env on the ground."""
+        self._masks = dict.fromkeys(MASK_KEYS, _read_only(np.ones(num_envs, dtype=bool)))
         """Every ``info`` key's mask: every env carries every key (one read-only array, shared by every step)."""
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
@@ -169,12 +173,11 @@ class SingleUAVVectorEnv(NativeVectorEnv):
             meter.voltage_v, meter.current_a, meter.depleted,
         )
         infos: dict[str, Any] = dict(zip(INFO_KEYS, (*values, depleted)))
-        collisions = self._no_collisions.copy()  # () for each env (immutable, so shared)
-        outcome = np.empty(count, dtype=object)
-        completion = np.empty(count, dtype=object)
-        grounded = np.zeros(count, dtype=bool)
+        collisions, grounded, outcome, completion = self._no_collisions, self._nowhere, self._none, self._none
         verdicts = StepBatch.undecided(count) if step is None else step.verdicts
         if step is not None:
+            if step.results or step.grounded:
+                collisions, grounded = self._no_collisions.copy(), np.zeros(count, dtype=bool)
             for env, result in step.results.items():  # the envs judged on their own: any contact events are theirs
                 events = result.collisions
                 if events:
@@ -182,6 +185,8 @@ class SingleUAVVectorEnv(NativeVectorEnv):
                     grounded[env] = on_ground(events, 0)
             if step.grounded:  # the envs the batch decided on the ground (no collision among their contacts)
                 grounded[step.grounded] = True
+            if step.ended_count:
+                outcome, completion = np.empty(count, dtype=object), np.empty(count, dtype=object)
             for env in step.ended.nonzero()[0].tolist() if step.ended_count else ():
                 ending = step.outcomes[env]
                 outcome[env] = ending.value
@@ -205,3 +210,9 @@ def vector_entry_point(env_class: type[SingleUAVEnv]):
 
     make.__doc__ = f"M {env_class.__name__} envs stepped as one (keyword arguments as its env card)."
     return make
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """``array``, made read-only (it is shared by the ``info`` of many steps)."""
+    array.setflags(write=False)
+    return array
