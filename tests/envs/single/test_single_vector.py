@@ -144,6 +144,26 @@ def test_the_vector_env_has_the_gymnasium_layout_and_checks_its_arguments():
             gym.make_vec("formation_gym/Hover-v0", vectorization_mode="vector_entry_point", **bad)
 
 
+
+def test_info_entries_nothing_set_are_shared_read_only_and_a_step_that_sets_one_makes_it_anew():
+    vector = gym.make_vec("formation_gym/Hover-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    try:
+        vector.reset(seed=5)
+        resting = vector.step(np.zeros((3, 4), dtype=np.float32))[4]  # the arming step: every vehicle on the ground
+        assert resting["on_ground"].all() and resting["on_ground"].flags.writeable
+        climbing = np.tile(np.array([0.0, 0.0, 1.0, 0.0], dtype=np.float32), (3, 1))
+        for _ in range(10):
+            quiet = vector.step(climbing)[4]
+        assert not quiet["on_ground"].any() and list(quiet["outcome"]) == [None] * 3
+        assert list(quiet["collisions"]) == [()] * 3 and list(quiet["completion"]) == [None] * 3
+        later = vector.step(climbing)[4]
+        for key in ("collisions", "on_ground", "outcome", "completion"):
+            assert later[key] is quiet[key] and not quiet[key].flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            quiet["outcome"][0] = "success"
+    finally:
+        vector.close()
+
 def test_sb3_trains_on_the_native_vector_env_through_the_adapter():
     from stable_baselines3 import PPO
 
