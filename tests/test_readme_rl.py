@@ -17,7 +17,8 @@ def _script() -> str:
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
-def test_the_readme_rl_script_trains_and_saves_a_loadable_checkpoint(tmp_path):
+def test_the_readme_rl_script_trains_and_saves_a_loadable_checkpoint(tmp_path, monkeypatch):
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3"))  # SB3's own logger writes there, not into a new temp folder
     script = _script()
     assert "model.learn(250_000)" in script and '"runs/my_hover/best"' in script
     script = script.replace("model.learn(250_000)", "model.learn(512)").replace("num_envs=64", "num_envs=8")

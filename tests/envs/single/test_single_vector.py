@@ -164,8 +164,11 @@ def test_info_entries_nothing_set_are_shared_read_only_and_a_step_that_sets_one_
     finally:
         vector.close()
 
-def test_sb3_trains_on_the_native_vector_env_through_the_adapter():
+
+def test_sb3_trains_on_the_native_vector_env_through_the_adapter(tmp_path, monkeypatch):
     from stable_baselines3 import PPO
+
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path))  # SB3's own logger writes there, not into a new temp folder
 
     from formation_gym.baselines.rl.vector_adapter import SB3VectorEnv
 
