@@ -79,10 +79,11 @@ static inline double fg_norm3(const double v[3])
 
 /* Scale the n-vector v in place so that its norm is at most limit; 1 if it was scaled.
  *
- * The square root is skipped where the squared norm is below limit^2 for certain: the bound, limit * limit
- * shrunk by 2^-51 (two roundings of 2^-53 each cannot raise it to the exact limit^2), is below limit^2, and a
- * correctly rounded square root of a value below limit^2 is at most limit. So the early return is taken only
- * where the comparison with the root would take it too, and a NaN (every comparison false) goes on to it. */
+ * The square root is skipped where sum < limit * limit * (1 - 2^-51). A double below that bound is below the exact
+ * limit^2: the shrink exceeds the rounding of limit * limit, and where rounding swallows it (a subnormal square)
+ * the bound is the rounded limit^2 itself, with no double between it and the exact one. The correctly rounded
+ * root of such a sum is at most limit, so the comparison below would return early too. A NaN fails both
+ * comparisons and goes on to the root. */
 static inline int fg_limit_norm(double *v, int n, double limit)
 {
     double sum = 0.0;

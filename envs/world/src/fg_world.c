@@ -128,12 +128,20 @@ static inline void subtract_drag(const fgw_model *model, const double *row, cons
 /* The vehicles whose ground-effect factors substep_forces computes at once. */
 #define FACTOR_CHUNK 16
 
+/* The row r of the wrench M t of one vehicle's rotor thrusts t (4), N or N*m. */
+static inline double wrench_row(const double *m, int r, const double *t) {
+    return m[4 * r] * t[0] + m[4 * r + 1] * t[1] + m[4 * r + 2] * t[2] + m[4 * r + 3] * t[3];
+}
+
 /* fgw_substep_forces for finite commands. Cloned as a whole, loop and all: the clone for the CPU is picked once per
  * call rather than once per vehicle, and the per-vehicle helpers (static inline, so that both clones inline them)
  * are compiled into each clone. Static: an exported clone would export its resolver too. */
-static FG_CLONED_FOR("fma") void substep_forces(const fgw_model *model, int n, const double *raw,
+static FG_CLONED_FOR("fma") void substep_forces(const fgw_model *model_in, int n, const double *raw,
                                                 const double *commands, ptrdiff_t row_stride, const double *air,
                                                 double *speeds, double *thrusts, double *force, double *torque) {
+    /* A local copy: the compiler cannot tell that the stores to the outputs leave the model unchanged, and would
+     * load its parameters again for every vehicle (and keep the rotor loops scalar). */
+    const fgw_model local = *model_in, *model = &local;
     const double *m = model->thrust_to_wrench;
     double factor[4 * FACTOR_CHUNK]; /* the ground-effect factors of the chunk's vehicles */
     for (int i = 0; i < n; ++i) {
@@ -144,15 +152,13 @@ static FG_CLONED_FOR("fma") void substep_forces(const fgw_model *model, int n, c
         advance_motors(&model->rotors, commands + i * row_stride, model->ground_effect ? factor + 4 * slot : NULL,
                        speeds + 4 * i, thrusts + 4 * i);
         const double *t = thrusts + 4 * i;
-        double wrench[4];
-        for (int r = 0; r < 4; ++r) {
-            wrench[r] = m[4 * r] * t[0] + m[4 * r + 1] * t[1] + m[4 * r + 2] * t[2] + m[4 * r + 3] * t[3];
-        }
-        double *f = force + 3 * i;
+        double *f = force + 3 * i, *tau = torque + 3 * i;
         f[0] = 0.0;
         f[1] = 0.0;
-        f[2] = wrench[0];
-        memcpy(torque + 3 * i, wrench + 1, 3 * sizeof(double));
+        f[2] = wrench_row(m, 0, t);
+        for (int r = 1; r < 4; ++r) {
+            tau[r - 1] = wrench_row(m, r, t);
+        }
         if (model->body_drag || model->rotor_drag) {
             subtract_drag(model, raw + FG_RAW_WIDTH * i, air != NULL ? air + 3 * i : NULL, speeds + 4 * i, f);
         }
