@@ -140,7 +140,7 @@ static FG_CLONED_FOR("fma") void substep_forces(const fgw_model *model_in, int n
                                                 const double *commands, ptrdiff_t row_stride, const double *air,
                                                 double *speeds, double *thrusts, double *force, double *torque) {
     /* A local copy: the compiler cannot tell that the stores to the outputs leave the model unchanged, and would
-     * load its parameters again for every vehicle (and keep the rotor loops scalar). */
+     * load its parameters again for every vehicle. */
     const fgw_model local = *model_in, *model = &local;
     const double *m = model->thrust_to_wrench;
     double factor[4 * FACTOR_CHUNK]; /* the ground-effect factors of the chunk's vehicles */

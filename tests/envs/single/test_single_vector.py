@@ -144,7 +144,6 @@ def test_the_vector_env_has_the_gymnasium_layout_and_checks_its_arguments():
             gym.make_vec("formation_gym/Hover-v0", vectorization_mode="vector_entry_point", **bad)
 
 
-
 def test_info_entries_nothing_set_are_shared_read_only_and_a_step_that_sets_one_makes_it_anew():
     vector = gym.make_vec("formation_gym/Hover-v0", num_envs=3, vectorization_mode="vector_entry_point")
     try:
@@ -168,9 +167,9 @@ def test_info_entries_nothing_set_are_shared_read_only_and_a_step_that_sets_one_
 def test_sb3_trains_on_the_native_vector_env_through_the_adapter(tmp_path, monkeypatch):
     from stable_baselines3 import PPO
 
-    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path))  # SB3's own logger writes there, not into a new temp folder
-
     from formation_gym.baselines.rl.vector_adapter import SB3VectorEnv
+
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path))  # SB3's own logger writes there, not into a new temp folder
 
     vector = gym.make_vec("formation_gym/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point",
                           autoreset_mode=AutoresetMode.SAME_STEP, time_limit_s=0.4)
