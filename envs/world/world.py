@@ -338,7 +338,9 @@ class World:
         if count == 0:
             return self._states
         self.backend.reset_vehicles(rows, positions, yaw_to_quaternion(yaws))
-        hovering = np.broadcast_to(np.asarray(hover, dtype=bool), (count,))
+        hovering = np.asarray(hover, dtype=bool)
+        if hovering.shape != (count,):  # (a bool for all: spread it)
+            hovering = np.broadcast_to(hovering, (count,))
         self.motors.reset(np.where(hovering, self.vehicle.hover_rotor_speed, 0.0)[:, None], vehicles=rows)
         self._settle(rows)
         return self._states
