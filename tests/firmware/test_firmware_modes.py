@@ -188,3 +188,30 @@ def test_firmware_x_layout_crazyflie_holds_position(plant_module) -> None:
     controller, plant = _airborne(crazyflie, plant_module, gains="spiral", velocity=(0.3, -0.2, 0.0))
     plant_module.fly(controller, plant, 1250, _streaming(controller, Mode.POSITION_HOLD))
     np.testing.assert_allclose(plant.position[0], [0.0, 0.0, 1.0], atol=0.01)
+
+
+def test_firmware_velocity_mode_clips_horizontal_speed_exactly_at_the_limit(f450) -> None:
+    # At the limit's last bits: norms within a few ulps of max_horizontal_speed, on both sides, in many
+    # directions. The firmware must keep every command whose norm (sqrt(vx^2 + vy^2), rounded) is at most the
+    # limit and scale the others by limit / norm, as the same double arithmetic in Python does.
+    rng = np.random.default_rng(3)
+    count = 512
+    controller = FlightController(f450, count, gains="spiral")
+    limit = controller.settings.max_horizontal_speed
+    angles = rng.uniform(-math.pi, math.pi, count)
+    scales = 1.0 + rng.integers(-8, 9, count) * 2.0**-52
+    scales[:4] = 1.0  # the limit itself along the axes and a diagonal
+    angles[:4] = 0.0, math.pi / 2, math.pi / 4, -math.pi
+    velocity = np.zeros((count, 3))
+    velocity[:, 0], velocity[:, 1] = limit * scales * np.cos(angles), limit * scales * np.sin(angles)
+    controller.command(Mode.VELOCITY, arm=ArmRequest.ARM, velocity=velocity)
+    hover = np.tile([0.0, 0.0, 1.0], (count, 1))
+    controller.step(hover, np.zeros((count, 3)), np.tile([0.0, 0.0, 0.0, 1.0], (count, 1)), np.zeros((count, 3)))
+    expected = velocity[:, :2].copy()
+    for row in expected:
+        norm = math.sqrt(row[0] * row[0] + row[1] * row[1])
+        if not norm <= limit:
+            row *= limit / norm
+    kept = [math.sqrt(vx * vx + vy * vy) <= limit for vx, vy in velocity[:, :2]]
+    assert 0 < sum(kept) < count  # both sides of the limit are exercised
+    np.testing.assert_array_equal(controller.outputs["velocity_reference"][:, :2], expected)
