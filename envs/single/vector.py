@@ -47,8 +47,10 @@ STEP_INFO_KEYS = (
     "time_s", "collisions", "on_ground", "progress", "tracking_error_m", "is_success", "outcome", "firmware_status",
     "completion",
 )
+#: Every ``info`` key that carries an entry, in order.
+ENTRY_KEYS = (*INFO_KEYS, *STEP_INFO_KEYS)
 #: The mask key ``"_" + key`` of every ``info`` key.
-MASK_KEYS = tuple(f"_{key}" for key in (*INFO_KEYS, *STEP_INFO_KEYS))
+MASK_KEYS = tuple(f"_{key}" for key in ENTRY_KEYS)
 
 
 class SingleUAVVectorEnv(NativeVectorEnv):
@@ -93,8 +95,11 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         """No env's outcome or completion (None each)."""
         self._nowhere = _read_only(np.zeros(num_envs, dtype=bool))
         """No env on the ground."""
-        self._masks = dict.fromkeys(MASK_KEYS, _read_only(np.ones(num_envs, dtype=bool)))
-        """Every ``info`` key's mask: every env carries every key (one read-only array, shared by every step)."""
+        every_env = _read_only(np.ones(num_envs, dtype=bool))
+        self._layout = {**dict.fromkeys(ENTRY_KEYS), **dict.fromkeys(MASK_KEYS, every_env)}
+        """An ``info`` with every key in order, its entries None and every key's mask set: every env carries every
+        key (one read-only array, shared by every step). A step's ``info`` is a copy with the entries filled in
+        (the copy is made at its full size at once)."""
 
     # ------------------------------------------------------------------ Gymnasium VectorEnv API
     def reset(
@@ -172,7 +177,6 @@ class SingleUAVVectorEnv(NativeVectorEnv):
             values, depleted, meter.power_w, meter.energy_j, meter.step_start_j, meter.step_duration_s, meter.soc,
             meter.voltage_v, meter.current_a, meter.depleted,
         )
-        infos: dict[str, Any] = dict(zip(INFO_KEYS, (*values, depleted)))
         collisions, grounded, outcome, completion = self._no_collisions, self._nowhere, self._none, self._none
         verdicts = StepBatch.undecided(count) if step is None else step.verdicts
         if step is not None:
@@ -194,11 +198,11 @@ class SingleUAVVectorEnv(NativeVectorEnv):
                     result = step.results.get(env)
                     time_s, energy_wh = core.completion(env, None if result is None else result.verdict)
                     completion[env] = {"time_s": time_s, "energy_wh": energy_wh[0]}
-        infos.update(zip(STEP_INFO_KEYS, (
-            core.time_s.copy(), collisions, grounded, verdicts.progress, tracking, verdicts.success, outcome,
-            core.stack.status.astype(np.int64), completion,
+        infos: dict[str, Any] = self._layout.copy()
+        infos.update(zip(ENTRY_KEYS, (
+            *values, depleted, core.time_s.copy(), collisions, grounded, verdicts.progress, tracking, verdicts.success,
+            outcome, core.stack.status.astype(np.int64), completion,
         )))
-        infos.update(self._masks)
         return infos
 
 
