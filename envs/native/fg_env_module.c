@@ -14,7 +14,8 @@ static int add_type(PyObject *module, PyType_Spec *spec, const char *name) {
 static int module_exec(PyObject *module) {
     return add_type(module, &fg_action_writer_spec, "ActionWriter")
            || add_type(module, &fg_observation_writer_spec, "ObservationWriter")
-           || add_type(module, &fg_formation_writer_spec, "FormationWriter");
+           || add_type(module, &fg_formation_writer_spec, "FormationWriter")
+           || add_type(module, &fg_meter_columns_spec, "MeterColumns");
 }
 
 static PyMethodDef module_methods[] = {
@@ -30,9 +31,6 @@ static PyMethodDef module_methods[] = {
     {"step_ends", (PyCFunction)(void (*)(void))fg_step_ends, METH_FASTCALL,
      "step_ends(decided, success, time_s, limit_s, ends) -> (decided, terminated, truncated): the decided envs' "
      "terminations (success) and truncations (the clock at limit_s) into the rows of ends, and how many of each."},
-    {"meter_columns", (PyCFunction)(void (*)(void))fg_meter_columns, METH_FASTCALL,
-     "meter_columns(values, depleted_out, power, energy_j, start_j, duration_s, soc, voltage, current, depleted): "
-     "the energy info entries of every vehicle, the meter's arithmetic, into the rows of values and depleted_out."},
     {NULL, NULL, 0, NULL},
 };
 

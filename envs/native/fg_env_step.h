@@ -9,7 +9,8 @@
  *   fg_env_flags.c         vehicle_flags: the envs of a vector env with a vehicle crashed, out of its battery or
  *                          out of its arena (the vector core's outcome screen, envs/vector_core.py); step_ends:
  *                          which of the envs their batch decided terminated or were truncated;
- *   fg_env_infos.c         meter_columns: the energy entries of a vector env's info, every vehicle's;
+ *   fg_env_infos.c         MeterColumns: an energy meter's arrays, held, read into the energy entries of a vector
+ *                          env's info, every vehicle's;
  *   fg_env_buffers.c       the buffer-protocol helpers they use.
  *
  * Each type's methods take NumPy arrays through the buffer protocol, so an env step crosses into C once
@@ -35,13 +36,13 @@ enum { UNINITIALISED = 0, INITIALISING = 1, READY = 2 };
 extern PyType_Spec fg_action_writer_spec;
 extern PyType_Spec fg_observation_writer_spec;
 extern PyType_Spec fg_formation_writer_spec;
+extern PyType_Spec fg_meter_columns_spec;
 /* The module's functions (METH_FASTCALL): fg_env_tracking.c tracking_terms and hold_verdicts, fg_env_flags.c
- * vehicle_flags and step_ends, fg_env_infos.c meter_columns. */
+ * vehicle_flags and step_ends. */
 PyObject *fg_tracking_terms(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 PyObject *fg_hold_verdicts(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 PyObject *fg_vehicle_flags(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 PyObject *fg_step_ends(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
-PyObject *fg_meter_columns(PyObject *module, PyObject *const *args, Py_ssize_t nargs);
 
 /* A copy of exactly `count` doubles from a C-contiguous float64 buffer in fresh PyMem memory (NULL and a
  * ValueError naming `name` otherwise). */

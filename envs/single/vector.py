@@ -30,7 +30,7 @@ from gymnasium.vector import AutoresetMode
 
 from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.energy.meter import INFO_KEYS
-from formation_gym.envs.native._env_step import meter_columns
+from formation_gym.envs.native._env_step import MeterColumns
 from formation_gym.envs.observations import ObservationInputs, ObservationLayout
 from formation_gym.envs.outcome import Outcome, collision_info, is_collision, on_ground
 from formation_gym.envs.single.env import SingleUAVEnv
@@ -95,6 +95,11 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         """No env's outcome or completion (None each)."""
         self._nowhere = _read_only(np.zeros(num_envs, dtype=bool))
         """No env on the ground."""
+        meter = core.stack.meter
+        self._meter_columns = MeterColumns(
+            meter.power_w, meter.energy_j, meter.step_start_j, meter.soc, meter.voltage_v, meter.current_a, meter.depleted
+        )
+        """The meter's arrays (updated in place, never replaced), held, read into the energy entries of ``info``."""
         every_env = _read_only(np.ones(num_envs, dtype=bool))
         self._layout = {**dict.fromkeys(ENTRY_KEYS), **dict.fromkeys(MASK_KEYS, every_env)}
         """An ``info`` with every key in order, its entries None and every key's mask set: every env carries every
@@ -170,13 +175,9 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         """The step's (or reset's, ``step`` None) ``info`` in the vector layout, the keys of the single env's info;
         ``tracking``: each env's tracking error, m."""
         core, count = self.core, self.num_envs
-        meter = core.stack.meter
         # Fresh copies of the meter's entries (it updates its arrays in place), the arithmetic of its properties.
         values, depleted = np.empty((6, count)), np.empty(count, dtype=bool)
-        meter_columns(
-            values, depleted, meter.power_w, meter.energy_j, meter.step_start_j, meter.step_duration_s, meter.soc,
-            meter.voltage_v, meter.current_a, meter.depleted,
-        )
+        self._meter_columns.write(values, depleted, core.stack.meter.step_duration_s)
         collisions, grounded, outcome, completion = self._no_collisions, self._nowhere, self._none, self._none
         verdicts = StepBatch.undecided(count) if step is None else step.verdicts
         if step is not None:
