@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+from formation_gym.arrays import read_only
 from formation_gym.envs.arguments import flight_options, split_task_arguments
 from formation_gym.envs.energy.meter import INFO_KEYS
 from formation_gym.envs.native._env_step import MeterColumns
@@ -90,17 +91,17 @@ class SingleUAVVectorEnv(NativeVectorEnv):
         self._target_position = self._target_velocity = np.zeros((num_envs, 3))  # each env's target, world ENU m, m/s
         no_collisions = np.empty(num_envs, dtype=object)
         no_collisions.fill(())  # () for each env (immutable, so shared)
-        self._no_collisions = _read_only(no_collisions)
-        self._none = _read_only(np.empty(num_envs, dtype=object))
+        self._no_collisions = read_only(no_collisions)
+        self._none = read_only(np.empty(num_envs, dtype=object))
         """No env's outcome or completion (None each)."""
-        self._nowhere = _read_only(np.zeros(num_envs, dtype=bool))
+        self._nowhere = read_only(np.zeros(num_envs, dtype=bool))
         """No env on the ground."""
         meter = core.stack.meter
         self._meter_columns = MeterColumns(
             meter.power_w, meter.energy_j, meter.step_start_j, meter.soc, meter.voltage_v, meter.current_a, meter.depleted
         )
         """The meter's arrays (updated in place, never replaced), held, read into the energy entries of ``info``."""
-        every_env = _read_only(np.ones(num_envs, dtype=bool))
+        every_env = read_only(np.ones(num_envs, dtype=bool))
         self._layout = {**dict.fromkeys(ENTRY_KEYS), **dict.fromkeys(MASK_KEYS, every_env)}
         """An ``info`` with every key in order, its entries None and every key's mask set: every env carries every
         key (one read-only array, shared by every step). A step's ``info`` is a copy with the entries filled in
@@ -215,9 +216,3 @@ def vector_entry_point(env_class: type[SingleUAVEnv]):
 
     make.__doc__ = f"M {env_class.__name__} envs stepped as one (keyword arguments as its env card)."
     return make
-
-
-def _read_only(array: np.ndarray) -> np.ndarray:
-    """``array``, made read-only (it is shared by the ``info`` of many steps)."""
-    array.setflags(write=False)
-    return array

@@ -39,6 +39,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from formation_gym.arrays import read_only
 from formation_gym.envs.world.analytic_backend import AnalyticBackend
 from formation_gym.envs.world.backend import POSITION, ROTATION, STATE_WIDTH, Backend
 from formation_gym.envs.world.kernel import Model, RotorParams, address, load_kernel
@@ -221,7 +222,7 @@ class World:
         }
         self._single_separation: float | np.ndarray | None = float("inf") if num_vehicles == 1 else None
         if grouped and group_size == 1:
-            self._single_separation = _read_only(np.full(self.num_groups, math.inf))
+            self._single_separation = read_only(np.full(self.num_groups, math.inf))
         buffers = (self._raw, self.motors.speeds, self.motors.thrust, self._air, self._packed, self._force,
                    self._torque, self._speed_before)
         wind = None
@@ -455,7 +456,7 @@ class World:
         self.require_open("fly()")
         flown, bad_command, bad_observer, every, ticks_seen, least = self._loop.run(ticks, None, self._noise(ticks))
         if least is None:  # several vehicle groups: each one's (groups of one vehicle: a shared array of inf)
-            least = self._single_separation if self.group_size == 1 else _read_only(self._separations.copy())
+            least = self._single_separation if self.group_size == 1 else read_only(self._separations.copy())
         self.time += flown * self.dt
         if every:  # the events of the last tick flown (ordered by tick)
             last = flown - 1
@@ -529,7 +530,7 @@ class World:
                 positions = self._raw[:, POSITION].reshape(self.num_groups, self.group_size, 3)
                 gaps = positions[:, self._pairs[:, 0]] - positions[:, self._pairs[:, 1]]
                 x, y, z = gaps[..., 0], gaps[..., 1], gaps[..., 2]
-                self._min_separation = _read_only(np.sqrt(np.min(x * x + y * y + z * z, axis=1)))
+                self._min_separation = read_only(np.sqrt(np.min(x * x + y * y + z * z, axis=1)))
             else:
                 gaps = self._pair_difference @ self._raw[:, POSITION]
                 x, y, z = gaps[:, 0], gaps[:, 1], gaps[:, 2]
@@ -580,12 +581,6 @@ class World:
         """The current state as a fresh :class:`VehicleStates`."""
         self._min_separation = self._single_separation
         self._states = VehicleStates.adopt(self.time, self._packed.copy())
-
-
-def _read_only(array: np.ndarray) -> np.ndarray:
-    """``array``, made read-only (a separation array is shared by whoever reads it)."""
-    array.setflags(write=False)
-    return array
 
 
 def describe(world: World) -> dict[str, object]:
